@@ -2,6 +2,7 @@
 //! muscles, inceptors.
 pub mod arm;
 pub mod arms;
+pub mod coupled;
 pub mod inceptor;
 pub mod muscle;
 pub mod torso;

@@ -63,6 +63,19 @@ impl Limb {
 
     /// Analytic linearization at `eq`.
     pub fn linearize(&self, eq: &Equilibrium) -> Result<Reduced, String> {
+        let (kaug, cq) = self.augmented_stiffness(eq)?;
+        let pose = self.arm.pose(&eq.q)?;
+        Ok(self.project(eq, &kaug, &cq, &pose))
+    }
+
+    /// Stiffness on the augmented coordinates Q = [q; θ] (nQ×nQ),
+    /// K = −∂G/∂Q − Σ λ_j ∇²Φ_j, and the muscle damping on q (7×7), before
+    /// projection on ker Φ_Q. The coupled pilot (`pilot::coupled`) extends
+    /// them with the shoulder-base coordinates.
+    pub fn augmented_stiffness(
+        &self,
+        eq: &Equilibrium,
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>), String> {
         let n = self.n_aug();
         let pose = self.arm.pose(&eq.q)?;
         let geo = self.arm.all_strands(&pose, true)?;
@@ -92,7 +105,7 @@ impl Limb {
         for (lam, h) in eq.lambda.iter().zip(&cl.hess) {
             kaug -= h * *lam;
         }
-        Ok(self.project(eq, &kaug, &cq, &pose))
+        Ok((kaug, cq))
     }
 
     fn project(

@@ -3,6 +3,7 @@
 pub mod bdft;
 pub mod closure;
 pub mod linearize;
+pub mod shoulder;
 pub mod simulate;
 pub mod statics;
 
@@ -10,3 +11,4 @@ pub use bdft::{
     activation_report, bdft_arms, limb_model, limb_state_space, ActivationReport, ArmsConfig,
     ArmsError, LimbModel,
 };
+pub use shoulder::{shoulder_model, ShoulderLimb};

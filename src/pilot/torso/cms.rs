@@ -38,6 +38,8 @@ pub struct CmsModel {
     /// Position of the shoulder body node and the two shoulder points (left, right) [m].
     pub shoulder_node: [f64; 3],
     pub shoulder_points: [[f64; 3]; 2],
+    /// Position of the seat node (where seat motion is prescribed) [m].
+    pub seat_node: [f64; 3],
     /// Total mass of the reduced model [kg].
     pub total_mass_kg: f64,
 }
@@ -158,6 +160,7 @@ pub fn craig_bampton(
             .collect(),
         shoulder_node: model.elements.nodes[sb].pos,
         shoulder_points: model.elements.shoulder_points,
+        seat_node: model.elements.nodes[model.elements.seat].pos,
         total_mass_kg: total,
     })
 }
