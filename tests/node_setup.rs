@@ -32,13 +32,13 @@ fn save_model(dir: &std::path::Path, input: &str, domain: TimeDomain) -> String 
 #[test]
 fn defaults_run_the_embedded_model_in_wall_mode() {
     let s = setup(&[]).unwrap();
-    assert_eq!(s.model.name, "pilot-default-mayo1989");
+    assert_eq!(s.model.name, "pilot-full-PT-50");
     assert_eq!(s.params.mode, Mode::Wall);
     assert_eq!(s.fq_name(), "/biopilot/pilot");
     assert_eq!(s.input_topic, "/cockpit/accel");
     let lines = describe(&s).join("\n");
-    assert!(lines.contains("cyclic_longitudinal: not a model output, published as 0"));
-    assert!(lines.contains("cyclic_lateral: not a model output, published as 0"));
+    // The full-pilot default drives all three inceptors.
+    assert!(!lines.contains("not a model output"), "{lines}");
 }
 
 #[test]

@@ -18,6 +18,8 @@ use super::output::{num, print_json};
 pub enum BdftConfig {
     /// Both arms, shoulders moving with the seat (no torso)
     Arms,
+    /// Torso (CMS) and both arms coupled at the shoulders; arms-only beside it
+    Full,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,6 +74,10 @@ pub struct BdftArgs {
     /// Also save the linear model as a biopilot-lti/1 file
     #[arg(long, value_name = "FILE")]
     pub export: Option<PathBuf>,
+    /// Torso-arm coupling of --config full: two-way (arm reactions load the
+    /// torso) or one-way (cascade, arm masses lumped on the torso)
+    #[arg(long, default_value = "two-way")]
+    pub coupling: String,
 }
 
 pub fn arms_config(data: &Option<PathBuf>) -> Result<ArmsConfig> {
@@ -82,7 +88,9 @@ pub fn arms_config(data: &Option<PathBuf>) -> Result<ArmsConfig> {
 }
 
 pub fn run(args: &BdftArgs) -> Result<()> {
-    let BdftConfig::Arms = args.config;
+    if args.config == BdftConfig::Full {
+        return super::bdft_full::run(args);
+    }
     let freqs = parse_freq_spec(&args.freqs, args.log)?;
     let cfg = arms_config(&args.data)?;
     let task: Task = args.task.into();

@@ -6,6 +6,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 mod arm;
 mod bdft;
+mod bdft_full;
+mod build;
 mod discretize;
 pub mod freq_spec;
 mod frf;
@@ -13,6 +15,7 @@ mod model_info;
 mod output;
 mod puma;
 mod reduce;
+mod subject;
 mod torso;
 
 #[derive(Parser, Debug)]
@@ -47,6 +50,8 @@ pub enum Command {
     Torso(torso::TorsoCommand),
     /// Biodynamic feedthrough of the musculoskeletal pilot model
     Bdft(bdft::BdftArgs),
+    /// Reduced-order full pilot model (what pilot_node runs) as a biopilot-lti/1 file
+    Build(build::BuildArgs),
     /// Upper-limb model: static optimization results
     #[command(subcommand)]
     Arm(arm::ArmCommand),
@@ -91,6 +96,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Reduce(args) => reduce::run(&args),
         Command::Torso(cmd) => torso::run(&cmd),
         Command::Bdft(args) => bdft::run(&args),
+        Command::Build(args) => build::run(&args),
         Command::Arm(cmd) => arm::run(&cmd),
         Command::Puma(cmd) => puma::run(&cmd),
     }

@@ -5,7 +5,9 @@
 //! the seat reference point); outputs `collective`, `cyclic_longitudinal`,
 //! `cyclic_lateral` [rad]. See docs/pilot.md.
 pub mod assembly;
+pub mod build;
 pub mod error;
 
 pub use assembly::{pilot_model, Coupling, FullPilot, PilotOptions};
+pub use build::{build_reduced, BuildOptions, BuiltModel, ChannelError};
 pub use error::{CoupledError, Result};
