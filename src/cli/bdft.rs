@@ -78,6 +78,8 @@ pub struct BdftArgs {
     /// torso) or one-way (cascade, arm masses lumped on the torso)
     #[arg(long, default_value = "two-way")]
     pub coupling: String,
+    #[command(flatten)]
+    pub subject: super::subject::SubjectArgs,
 }
 
 pub fn arms_config(data: &Option<PathBuf>) -> Result<ArmsConfig> {
@@ -92,7 +94,8 @@ pub fn run(args: &BdftArgs) -> Result<()> {
         return super::bdft_full::run(args);
     }
     let freqs = parse_freq_spec(&args.freqs, args.log)?;
-    let cfg = arms_config(&args.data)?;
+    let mut cfg = arms_config(&args.data)?;
+    cfg.subject = args.subject.subject()?;
     let task: Task = args.task.into();
     let sys = bdft_arms(task, args.collective, &cfg).with_context(|| {
         format!(

@@ -34,7 +34,8 @@ fn curves(rs: &[&ChannelResponse], tag: &str) -> Vec<BodeCurve> {
 
 pub fn run(args: &BdftArgs) -> Result<()> {
     let freqs = parse_freq_spec(&args.freqs, args.log)?;
-    let cfg = arms_config(&args.data)?;
+    let mut cfg = arms_config(&args.data)?;
+    cfg.subject = args.subject.subject()?;
     let task: Task = args.task.into();
     let coupling: Coupling = args.coupling.parse().map_err(anyhow::Error::msg)?;
     let opts = PilotOptions {

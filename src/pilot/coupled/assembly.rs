@@ -20,12 +20,13 @@ use faer::Mat;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use super::error::{CoupledError, Result};
+use super::subject::{config_for_subject, torso_for_subject};
 use crate::lti::{from_second_order, Kinematic, Port, SecondOrderOutput, StateSpace};
 use crate::pilot::arm::Side;
 use crate::pilot::arms::bdft::base_inputs;
 use crate::pilot::arms::{limb_model, shoulder_model, ArmsConfig};
 use crate::pilot::muscle::Task;
-use crate::pilot::torso::{self, ArmMasses, CmsModel, Variant};
+use crate::pilot::torso::CmsModel;
 
 /// How the arms act on the torso.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -101,25 +102,12 @@ fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
 }
 
-/// The torso CMS model the coupling uses: arm masses removed (two-way, the
-/// arm models carry them) or lumped (one-way).
-pub fn torso_for(coupling: Coupling) -> Result<CmsModel> {
-    let arms = match coupling {
-        Coupling::TwoWay => ArmMasses::Removed,
-        Coupling::OneWay => ArmMasses::Included,
-    };
-    let (m, s) = torso::calibrated_model(Variant::ThreeD, arms)?;
-    Ok(torso::craig_bampton(
-        &m,
-        &s,
-        m.default_damping_ratio,
-        torso::CMS_CUTOFF_HZ,
-    )?)
-}
-
-/// The full pilot with the shipped torso and the arms of `cfg`.
+/// The full pilot of `cfg.subject` (torso scaled, arms and shoulder point
+/// set for the subject, `pilot::coupled::subject`); `cfg.cockpit` is the
+/// cockpit as laid out for the reference subject.
 pub fn pilot_model(opts: &PilotOptions, cfg: &ArmsConfig) -> Result<FullPilot> {
-    pilot_from_torso(&torso_for(opts.coupling)?, opts, cfg)
+    let torso = torso_for_subject(&cfg.subject, opts.coupling)?;
+    pilot_from_torso(&torso, opts, &config_for_subject(&cfg.subject, cfg)?)
 }
 
 /// The full pilot on a given torso CMS model.
@@ -280,12 +268,14 @@ fn check_rigid(r: &DMatrix<f64>, cms: &CmsModel) -> Result<()> {
     Ok(())
 }
 
-/// Arms-only reference for comparison (shoulders fixed to the cockpit).
+/// Arms-only reference for comparison (shoulders fixed to the cockpit),
+/// for the same subject as [`pilot_model`].
 pub fn arms_only(opts: &PilotOptions, cfg: &ArmsConfig) -> Result<StateSpace> {
+    let cfg = config_for_subject(&cfg.subject, cfg)?;
     Ok(crate::pilot::arms::bdft_arms(
         opts.task,
         opts.collective,
-        cfg,
+        &cfg,
     )?)
 }
 

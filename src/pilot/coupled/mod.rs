@@ -7,7 +7,9 @@
 pub mod assembly;
 pub mod build;
 pub mod error;
+pub mod subject;
 
 pub use assembly::{pilot_model, Coupling, FullPilot, PilotOptions};
 pub use build::{build_reduced, BuildOptions, BuiltModel, ChannelError};
 pub use error::{CoupledError, Result};
+pub use subject::{config_for_subject, scaled_torso_data, torso_for_subject, SubjectScales};
