@@ -230,14 +230,13 @@ mod tests {
                 let peak = (0..freqs.len())
                     .map(|k| g.value(k, i, j).norm())
                     .fold(0.0, f64::max);
-                for k in 0..freqs.len() {
+                for (k, f) in freqs.iter().enumerate() {
                     let d = (g.value(k, i, j) - ge.value(k, i, j)).norm();
                     assert!(
                         d <= 1e-6 * peak,
-                        "models/pilot-default.json is stale (channel {i},{j} at {} Hz): \
+                        "models/pilot-default.json is stale (channel {i},{j} at {f} Hz): \
                          rerun `biopilot build -o models/pilot-default.json` or \
-                         BIOPILOT_REGENERATE_MODELS=1",
-                        freqs[k]
+                         BIOPILOT_REGENERATE_MODELS=1"
                     );
                 }
             }

@@ -8,6 +8,7 @@ pub mod assembly;
 pub mod build;
 pub mod error;
 pub mod subject;
+pub mod sweep;
 
 pub use assembly::{pilot_model, Coupling, FullPilot, PilotOptions};
 pub use build::{build_reduced, BuildOptions, BuiltModel, ChannelError};
