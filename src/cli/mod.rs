@@ -16,6 +16,7 @@ mod output;
 mod puma;
 mod reduce;
 mod subject;
+mod sweep;
 mod torso;
 
 #[derive(Parser, Debug)]
@@ -52,6 +53,8 @@ pub enum Command {
     Bdft(bdft::BdftArgs),
     /// Reduced-order full pilot model (what pilot_node runs) as a biopilot-lti/1 file
     Build(build::BuildArgs),
+    /// Reduced full-pilot builds over a grid or a sampled population, in parallel
+    Sweep(sweep::SweepArgs),
     /// Upper-limb model: static optimization results
     #[command(subcommand)]
     Arm(arm::ArmCommand),
@@ -97,6 +100,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Torso(cmd) => torso::run(&cmd),
         Command::Bdft(args) => bdft::run(&args),
         Command::Build(args) => build::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Arm(cmd) => arm::run(&cmd),
         Command::Puma(cmd) => puma::run(&cmd),
     }

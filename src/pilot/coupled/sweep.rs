@@ -206,10 +206,7 @@ pub fn run_sweep(
                 let Some(case) = cases.get(i) else { break };
                 let r = run_case(i, case, cfg, &freqs);
                 done(&r);
-                results
-                    .lock()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .push(r);
+                results.lock().unwrap_or_else(|p| p.into_inner()).push(r);
             });
         }
     });
@@ -224,7 +221,13 @@ mod tests {
 
     #[test]
     fn grid_is_the_full_factorial() {
-        let g = grid(&[1.7, 1.8], &[22.0], &[true, false], &Task::ALL, &[0.5, 0.9]);
+        let g = grid(
+            &[1.7, 1.8],
+            &[22.0],
+            &[true, false],
+            &Task::ALL,
+            &[0.5, 0.9],
+        );
         assert_eq!(g.len(), 2 * 2 * 3 * 2);
     }
 
