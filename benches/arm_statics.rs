@@ -1,7 +1,8 @@
 //! Static optimization of one arm's activations (issue 5 target: one solve
-//! under 100 µs) and the full limb linearization.
+//! under 100 µs; the dual Newton solver, and the clarabel fallback on the
+//! same problem) and the full limb linearization.
 use biopilot::pilot::arm::{Side, N_Q};
-use biopilot::pilot::arms::statics::solve_qp;
+use biopilot::pilot::arms::statics::{solve_qp, solve_qp_clarabel};
 use biopilot::pilot::arms::{limb_model, ArmsConfig};
 use biopilot::pilot::muscle::Task;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -18,6 +19,11 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("static_opt_qp_{side:?}_{}", task.name()), |b| {
             b.iter(|| solve_qp(std::hint::black_box(&a_eq), &b_eq, acc).unwrap())
         });
+        // The interior-point fallback on the same problem, for the ratio.
+        c.bench_function(
+            &format!("static_opt_qp_clarabel_{side:?}_{}", task.name()),
+            |b| b.iter(|| solve_qp_clarabel(std::hint::black_box(&a_eq), &b_eq, acc).unwrap()),
+        );
         c.bench_function(
             &format!("equilibrium_and_linearize_{side:?}_{}", task.name()),
             |b| {

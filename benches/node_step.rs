@@ -1,13 +1,17 @@
 //! pilot_node step time: validation + hold + one discrete step + clamping
 //! (`PilotCore::accept` + `step`), for the embedded Mayo 1989 model (3 states,
-//! ZOH at 1 kHz) and a 64-state, 6-input, 3-output model. Target < 1 us.
+//! ZOH at 1 kHz) and a 64-state, 6-input, 3-output model, each with the
+//! kernel the node picks (modal: the eigenbasis is well conditioned) and with
+//! the dense fallback kernel forced. Target < 1 us.
 //! Run with `cargo bench --bench node_step`.
 use std::hint::black_box;
 use std::time::Duration;
 
 use biopilot::lti::{discretize, Discretization, Port, StateSpace, TimeDomain};
 use biopilot::node::default_model;
-use biopilot::node::step::{CoreConfig, PilotCore, Sample, ACCEL_CHANNELS, INCEPTOR_OUTPUTS};
+use biopilot::node::step::{
+    CoreConfig, KernelChoice, PilotCore, Sample, ACCEL_CHANNELS, INCEPTOR_OUTPUTS,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
 use faer::Mat;
 
@@ -62,8 +66,15 @@ fn model_64() -> StateSpace {
     discretize(&sys, 0.001, Discretization::Zoh).unwrap()
 }
 
-fn bench_core(c: &mut Criterion, name: &str, sys: &StateSpace) {
-    let mut core = PilotCore::new(sys, cfg()).unwrap();
+/// `kernel`: which kernel the core must have ended up with (the bench name says it).
+fn bench_core(c: &mut Criterion, name: &str, sys: &StateSpace, choice: KernelChoice, kernel: &str) {
+    let mut core = PilotCore::with_kernel(sys, cfg(), choice).unwrap();
+    assert_eq!(
+        core.stepper().kernel_name(),
+        kernel,
+        "{name}: {:?}",
+        core.stepper().modal_refusal()
+    );
     let mut k = 0i64;
     c.bench_function(name, |b| {
         b.iter(|| {
@@ -82,8 +93,36 @@ fn bench_core(c: &mut Criterion, name: &str, sys: &StateSpace) {
 
 fn benches(c: &mut Criterion) {
     let embedded = discretize(&default_model::load().model, 0.001, Discretization::Zoh).unwrap();
-    bench_core(c, "pilot_step/embedded_mayo1989_3_states", &embedded);
-    bench_core(c, "pilot_step/64_states_6_in_3_out", &model_64());
+    let big = model_64();
+    let (auto, dense) = (KernelChoice::Auto, KernelChoice::Dense);
+    bench_core(
+        c,
+        "pilot_step/embedded_mayo1989_3_states_modal",
+        &embedded,
+        auto,
+        "modal",
+    );
+    bench_core(
+        c,
+        "pilot_step/embedded_mayo1989_3_states_dense",
+        &embedded,
+        dense,
+        "dense",
+    );
+    bench_core(
+        c,
+        "pilot_step/64_states_6_in_3_out_modal",
+        &big,
+        auto,
+        "modal",
+    );
+    bench_core(
+        c,
+        "pilot_step/64_states_6_in_3_out_dense",
+        &big,
+        dense,
+        "dense",
+    );
 }
 
 criterion_group! {

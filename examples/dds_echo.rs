@@ -13,8 +13,8 @@ use biopilot::node::params::Reliability;
 use biopilot::node::qos;
 
 fn main() {
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
+    // Same runtime as pilot_node (src/node/app.rs): one current thread.
+    let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
         .expect("tokio runtime");

@@ -39,6 +39,8 @@ fn defaults_run_the_embedded_model_in_wall_mode() {
     let lines = describe(&s).join("\n");
     assert!(lines.contains("cyclic_longitudinal: not a model output, published as 0"));
     assert!(lines.contains("cyclic_lateral: not a model output, published as 0"));
+    // The embedded model's eigenbasis is well conditioned: the O(n) kernel.
+    assert!(lines.contains("step kernel: modal"), "{lines}");
 }
 
 #[test]

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use biopilot::lti::{Port, StateSpace, TimeDomain};
-use biopilot::node::step::{CoreConfig, PilotCore, Sample, ACCEL_CHANNELS};
+use biopilot::node::step::{CoreConfig, KernelChoice, PilotCore, Sample, ACCEL_CHANNELS};
 use biopilot::node::step_loop::{EventFd, SharedStats, StepLoop};
 use biopilot::node::{default_model, discretize_model};
 use faer::Mat;
@@ -112,9 +112,12 @@ fn step_work_does_not_allocate() {
     );
 
     let embedded = discretize_model::at_step(&default_model::load().model, 0.001).unwrap();
-    exercise(PilotCore::new(&embedded, cfg()).unwrap(), "embedded model");
-    exercise(
-        PilotCore::new(&big_model(), cfg()).unwrap(),
-        "64-state model",
-    );
+    // Both kernels: the modal one the node picks and the dense fallback.
+    for choice in [KernelChoice::Auto, KernelChoice::Dense] {
+        for (sys, name) in [(&embedded, "embedded"), (&big_model(), "64-state")] {
+            let core = PilotCore::with_kernel(sys, cfg(), choice).unwrap();
+            let label = format!("{name} model, {} kernel", core.stepper().kernel_name());
+            exercise(core, &label);
+        }
+    }
 }

@@ -147,6 +147,14 @@ pub fn describe(s: &Setup) -> Vec<String> {
             ));
         }
     }
+    let st = s.core.stepper();
+    lines.push(match st.modal_refusal() {
+        None => format!("  step kernel: {}", st.kernel_name()),
+        Some(why) => format!(
+            "  step kernel: {} (modal form refused: {why})",
+            st.kernel_name()
+        ),
+    });
     lines.push(format!(
         "  publishing {} and {} ({} s)",
         s.output_topic, s.diagnostics_topic, s.params.diagnostics_period_s
@@ -251,10 +259,13 @@ pub fn run(argv: &[String]) -> i32 {
 }
 
 fn run_node(s: Setup) -> Result<(), String> {
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
+    // One current-thread runtime: the I/O driver, the input and the output
+    // task all run on this thread, so the step thread's eventfd wakes the
+    // publisher directly. (A multi-thread runtime's worker would see the
+    // eventfd and then have to wake this block_on thread: one more hand-off
+    // per sample, measured in BENCHMARKS.md.)
+    let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
-        .thread_name("pilot-io")
         .build()
         .map_err(|e| format!("cannot start the I/O runtime: {e}"))?;
     rt.block_on(run_async(s))

@@ -6,6 +6,8 @@
 //! `step` touch only preallocated buffers.
 use thiserror::Error;
 
+use super::modal_form::modal_form;
+use super::step_kernel::{DenseKernel, ModalKernel};
 use crate::lti::{StateSpace, TimeDomain};
 
 /// The six channels an `AccelStamped` message carries, in message order
@@ -109,51 +111,57 @@ pub struct StepResult {
     pub timed_out: bool,
 }
 
-/// Discrete state-space stepper with flat, preallocated matrices.
-///
-/// A and C are stored column-major so that `A x` is a sum of scaled columns:
-/// the inner loop is an element-wise axpy, which the compiler vectorizes
-/// (a row dot product is a reduction it may not reorder).
+/// Which kernel a [`DiscreteStepper`] may use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KernelChoice {
+    /// The modal kernel when the model's eigenbasis is well conditioned
+    /// (see `modal_form`), else the dense one.
+    Auto,
+    /// Always the dense kernel.
+    Dense,
+}
+
+#[derive(Debug, Clone)]
+enum Kernel {
+    Dense(DenseKernel),
+    Modal(ModalKernel),
+}
+
+/// Discrete state-space stepper with flat, preallocated matrices: the dense
+/// fused kernel, or the modal one (O(n) state update) when its basis is well
+/// conditioned. Both give the same input-output map (to ~κ(T)·ε).
 #[derive(Debug, Clone)]
 pub struct DiscreteStepper {
-    n: usize,
     m: usize,
     p: usize,
-    a: Vec<f64>,
-    b: Vec<f64>,
-    c: Vec<f64>,
-    d: Vec<f64>,
-    x: Vec<f64>,
-    xn: Vec<f64>,
-    y: Vec<f64>,
+    kernel: Kernel,
+    /// Why the modal kernel was not used (None if it is, or was not asked for).
+    modal_refusal: Option<String>,
 }
 
 impl DiscreteStepper {
     pub fn new(sys: &StateSpace) -> Result<Self, CoreError> {
+        Self::with_kernel(sys, KernelChoice::Auto)
+    }
+
+    pub fn with_kernel(sys: &StateSpace, choice: KernelChoice) -> Result<Self, CoreError> {
         if !matches!(sys.domain(), TimeDomain::Discrete { .. }) {
             return Err(CoreError::NotDiscrete);
         }
-        let (n, m, p) = (sys.n_states(), sys.n_inputs(), sys.n_outputs());
-        let col_major = |mat: &faer::Mat<f64>| -> Vec<f64> {
-            let mut v = Vec::with_capacity(mat.nrows() * mat.ncols());
-            for j in 0..mat.ncols() {
-                for i in 0..mat.nrows() {
-                    v.push(mat[(i, j)]);
-                }
-            }
-            v
+        let (m, p) = (sys.n_inputs(), sys.n_outputs());
+        let dense = || Kernel::Dense(DenseKernel::new(sys.a(), sys.b(), sys.c(), sys.d()));
+        let (kernel, modal_refusal) = match choice {
+            KernelChoice::Dense => (dense(), None),
+            KernelChoice::Auto => match modal_form(sys.a(), sys.b(), sys.c()) {
+                Ok(form) => (Kernel::Modal(ModalKernel::new(&form, sys.d())), None),
+                Err(why) => (dense(), Some(why.to_string())),
+            },
         };
         Ok(DiscreteStepper {
-            n,
             m,
             p,
-            a: col_major(sys.a()),
-            b: col_major(sys.b()),
-            c: col_major(sys.c()),
-            d: col_major(sys.d()),
-            x: vec![0.0; n],
-            xn: vec![0.0; n],
-            y: vec![0.0; p],
+            kernel,
+            modal_refusal,
         })
     }
 
@@ -165,47 +173,42 @@ impl DiscreteStepper {
         self.p
     }
 
+    /// "modal" or "dense".
+    pub fn kernel_name(&self) -> &'static str {
+        match self.kernel {
+            Kernel::Dense(_) => "dense",
+            Kernel::Modal(_) => "modal",
+        }
+    }
+
+    /// Why the modal kernel was refused, if it was tried and refused.
+    pub fn modal_refusal(&self) -> Option<&str> {
+        self.modal_refusal.as_deref()
+    }
+
     /// y[k] = C x[k] + D u[k]; x[k+1] = A x[k] + B u[k]. Returns y[k].
     #[inline]
     pub fn step(&mut self, u: &[f64]) -> &[f64] {
-        let (n, p) = (self.n, self.p);
         debug_assert_eq!(u.len(), self.m);
-        self.y.fill(0.0);
-        for j in 0..n {
-            let xj = self.x[j];
-            let col = &self.c[j * p..(j + 1) * p];
-            for (yi, cij) in self.y.iter_mut().zip(col) {
-                *yi += cij * xj;
-            }
+        match &mut self.kernel {
+            Kernel::Dense(k) => k.step(u),
+            Kernel::Modal(k) => k.step(u),
         }
-        self.xn.fill(0.0);
-        for j in 0..n {
-            let xj = self.x[j];
-            let col = &self.a[j * n..(j + 1) * n];
-            for (xi, aij) in self.xn.iter_mut().zip(col) {
-                *xi += aij * xj;
-            }
-        }
-        for (k, &uk) in u.iter().enumerate() {
-            let bcol = &self.b[k * n..(k + 1) * n];
-            for (xi, bik) in self.xn.iter_mut().zip(bcol) {
-                *xi += bik * uk;
-            }
-            let dcol = &self.d[k * p..(k + 1) * p];
-            for (yi, dik) in self.y.iter_mut().zip(dcol) {
-                *yi += dik * uk;
-            }
-        }
-        std::mem::swap(&mut self.x, &mut self.xn);
-        &self.y
     }
 
     pub fn reset(&mut self) {
-        self.x.fill(0.0);
+        match &mut self.kernel {
+            Kernel::Dense(k) => k.reset(),
+            Kernel::Modal(k) => k.reset(),
+        }
     }
 
-    pub fn state(&self) -> &[f64] {
-        &self.x
+    /// The physical state x (allocates: not for the step thread).
+    pub fn state(&self) -> Vec<f64> {
+        match &self.kernel {
+            Kernel::Dense(k) => k.state(),
+            Kernel::Modal(k) => k.state(),
+        }
     }
 }
 
@@ -238,6 +241,15 @@ impl PilotCore {
     /// Binds model inputs to message channels and outputs to inceptor fields by
     /// name. `sys` must be discrete with step `dt`.
     pub fn new(sys: &StateSpace, cfg: CoreConfig) -> Result<Self, CoreError> {
+        Self::with_kernel(sys, cfg, KernelChoice::Auto)
+    }
+
+    /// As [`PilotCore::new`] with an explicit kernel choice (benchmarks, tests).
+    pub fn with_kernel(
+        sys: &StateSpace,
+        cfg: CoreConfig,
+        choice: KernelChoice,
+    ) -> Result<Self, CoreError> {
         let dt = sys.sample_time().ok_or(CoreError::NotDiscrete)?;
         let positive = |name: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
@@ -271,7 +283,7 @@ impl PilotCore {
         if output_source.iter().all(Option::is_none) {
             return Err(CoreError::NoInceptorOutput);
         }
-        let stepper = DiscreteStepper::new(sys)?;
+        let stepper = DiscreteStepper::with_kernel(sys, choice)?;
         Ok(PilotCore {
             timeout_steps: (cfg.input_timeout_s / dt).round().max(1.0) as u64,
             decay_factor: (-dt / cfg.input_decay_tau_s).exp(),
@@ -295,6 +307,10 @@ impl PilotCore {
 
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+
+    pub fn stepper(&self) -> &DiscreteStepper {
+        &self.stepper
     }
 
     pub fn counters(&self) -> &Counters {

@@ -1,6 +1,7 @@
 //! Arms holding inceptors: closure equations and posture, static
 //! optimization of activations, linearization, and the arms-only BDFT.
 pub mod bdft;
+pub mod box_qp;
 pub mod closure;
 pub mod linearize;
 pub mod simulate;

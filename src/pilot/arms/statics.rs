@@ -1,8 +1,9 @@
 //! Static optimization of muscle activations at the closure posture
 //! (paper section 2.2): minimize Σ (a_i − a_cc)² subject to the equilibrium
 //! of limb and massless lever under gravity, muscle forces and the closure
-//! reactions, and 0 ≤ a_i ≤ 1; a QP solved with clarabel, then polished on
-//! the active set so that the torque balance holds to round-off.
+//! reactions, and 0 ≤ a_i ≤ 1; a QP solved by a dual Newton method
+//! (`box_qp`), with clarabel (then polished on the active set so that the
+//! torque balance holds to round-off) as fallback and independent check.
 //!
 //! Equilibrium in augmented coordinates: G(Q) + Φ_Qᵀ λ = 0 with
 //! G = [Q_muscle + Q_gravity; 0 (massless, unsprung lever)]. Projecting on an
@@ -13,6 +14,7 @@ use clarabel::solver::{
 };
 use nalgebra::{DMatrix, DVector};
 
+use super::box_qp::solve_dual_newton;
 use super::closure::{null_space, Limb};
 use crate::pilot::arm::N_Q;
 use crate::pilot::muscle::{HillLaw, TaskParams};
@@ -164,8 +166,36 @@ impl Limb {
     }
 }
 
-/// min Σ (a − a_cc)² s.t. A a = b, 0 ≤ a ≤ 1 (clarabel, then active-set polish).
+/// min Σ (a − a_cc)² s.t. A a = b, 0 ≤ a ≤ 1.
+///
+/// First the dual semismooth Newton method of `box_qp` (a few µs; its
+/// result is a certified KKT point); if it does not converge — an infeasible
+/// or degenerate problem — the interior-point solver [`solve_qp_clarabel`],
+/// which also names infeasibility.
 pub fn solve_qp(
+    a_eq: &DMatrix<f64>,
+    b_eq: &DVector<f64>,
+    a_cc: f64,
+) -> Result<(Vec<f64>, KktReport), String> {
+    if a_eq.nrows() != b_eq.len() || !a_cc.is_finite() {
+        return Err(format!(
+            "static optimization: {} equality rows but {} right-hand sides (a_cc {a_cc})",
+            a_eq.nrows(),
+            b_eq.len()
+        ));
+    }
+    if a_eq.iter().chain(b_eq.iter()).all(|v| v.is_finite()) {
+        let tol = 1e-11 * (1.0 + b_eq.amax());
+        if let Some((a, nu)) = solve_dual_newton(a_eq, b_eq, a_cc, tol) {
+            return Ok((a.clone(), kkt_report(a_eq, b_eq, a_cc, &a, &nu)));
+        }
+    }
+    solve_qp_clarabel(a_eq, b_eq, a_cc)
+}
+
+/// The same QP by clarabel's interior-point method, then an active-set
+/// polish: the fallback of [`solve_qp`] and its independent check in tests.
+pub fn solve_qp_clarabel(
     a_eq: &DMatrix<f64>,
     b_eq: &DVector<f64>,
     a_cc: f64,
