@@ -5,8 +5,8 @@
 //!   padded to a multiple of 8, so each output is a dot product of a row with
 //!   w = [x; u; 0] in 8 independent accumulators: the compiler vectorizes that
 //!   (a single-accumulator reduction it may not reorder). On x86-64 an AVX
-//!   build of the same code is picked at run time; it performs the same
-//!   operations in the same order (no FMA contraction), so results are
+//!   version (intrinsics, 256-bit) is picked at run time; it performs the
+//!   same operations in the same order (no FMA contraction), so results are
 //!   bit-identical to the baseline SSE2 build.
 //! - [`ModalKernel`]: the real block-diagonal form of `modal_form`, O(n) for
 //!   the state update, used when that form is well conditioned.
@@ -60,10 +60,38 @@ fn matvec_body(mtx: &[f64], w: &[f64], out: &mut [f64]) {
     }
 }
 
+/// The same sums as [`matvec_body`] in 256-bit registers, written with
+/// intrinsics because LLVM's generic x86-64 tuning vectorizes the portable
+/// body only 128 bits wide. Lane l of `lo`/`hi` is accumulator l / l + 4 of
+/// the portable code, and the final reduction has the same order, so the
+/// result is bit-identical.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 unsafe fn matvec_avx(mtx: &[f64], w: &[f64], out: &mut [f64]) {
-    matvec_body(mtx, w, out)
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+    let stride = w.len();
+    for (o, row) in out.iter_mut().zip(mtx.chunks_exact(stride)) {
+        let (mut lo, mut hi) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        for (rc, wc) in row.chunks_exact(LANES).zip(w.chunks_exact(LANES)) {
+            // SAFETY: rc and wc have exactly 8 elements: two unaligned 4-wide loads each.
+            let (r0, r1, w0, w1) = unsafe {
+                (
+                    _mm256_loadu_pd(rc.as_ptr()),
+                    _mm256_loadu_pd(rc.as_ptr().add(4)),
+                    _mm256_loadu_pd(wc.as_ptr()),
+                    _mm256_loadu_pd(wc.as_ptr().add(4)),
+                )
+            };
+            lo = _mm256_add_pd(lo, _mm256_mul_pd(r0, w0));
+            hi = _mm256_add_pd(hi, _mm256_mul_pd(r1, w1));
+        }
+        let mut s = [0.0f64; 4];
+        // SAFETY: s has room for 4 f64.
+        unsafe { _mm256_storeu_pd(s.as_mut_ptr(), _mm256_add_pd(lo, hi)) };
+        *o = (s[0] + s[1]) + (s[2] + s[3]);
+    }
 }
 
 fn matvec_portable(mtx: &[f64], w: &[f64], out: &mut [f64]) {
@@ -254,5 +282,30 @@ impl ModalKernel {
         (0..self.n)
             .map(|i| (0..self.n).map(|j| self.t[(i, j)] * self.w[j]).sum())
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn avx_and_portable_matvec_are_bit_identical() {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            let (rows, stride) = (67, 72);
+            let mut x = 0.37f64;
+            let mut next = || {
+                x = (x * 3.9 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9);
+                x - 0.5
+            };
+            let mtx: Vec<f64> = (0..rows * stride).map(|_| next()).collect();
+            let w: Vec<f64> = (0..stride).map(|_| next()).collect();
+            let (mut a, mut b) = (vec![0.0; rows], vec![0.0; rows]);
+            matvec_portable(&mtx, &w, &mut a);
+            // SAFETY: the CPU reports AVX.
+            unsafe { matvec_avx(&mtx, &w, &mut b) };
+            assert_eq!(a, b);
+        }
     }
 }
