@@ -6,3 +6,4 @@ pub mod node;
 pub mod pilot;
 pub mod plot;
 pub mod vehicle;
+pub mod vehicle_node;

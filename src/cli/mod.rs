@@ -12,6 +12,7 @@ mod frf;
 mod model_info;
 mod output;
 mod puma;
+mod puma_simulate;
 mod reduce;
 mod torso;
 

@@ -1,4 +1,4 @@
-//! `biopilot puma trim|linearize`: the SA330 Puma vehicle model (docs/puma.md).
+//! `biopilot puma trim|linearize|simulate`: the SA330 Puma vehicle model (docs/puma.md).
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
@@ -15,6 +15,8 @@ pub enum PumaCommand {
     Trim(TrimArgs),
     /// Linearize about trim and save a biopilot-lti/1 model
     Linearize(LinearizeArgs),
+    /// Run puma_node's core offline (lockstep semantics): seat accelerations per step
+    Simulate(super::puma_simulate::SimulateArgs),
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -69,6 +71,7 @@ pub fn run(cmd: &PumaCommand) -> Result<()> {
     match cmd {
         PumaCommand::Trim(a) => trim(a),
         PumaCommand::Linearize(a) => linearize(a),
+        PumaCommand::Simulate(a) => super::puma_simulate::run(a),
     }
 }
 

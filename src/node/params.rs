@@ -198,7 +198,7 @@ pub struct ParamError {
     pub reason: String,
 }
 
-fn perr(name: &str, reason: impl Into<String>) -> ParamError {
+pub fn perr(name: &str, reason: impl Into<String>) -> ParamError {
     ParamError {
         name: name.into(),
         reason: reason.into(),
@@ -211,13 +211,23 @@ pub fn merge(
     files: &[Vec<(String, ParameterValue)>],
     overrides: &[(String, ParameterValue)],
 ) -> Result<BTreeMap<String, ParameterValue>, ParamError> {
-    let mut values: BTreeMap<String, ParameterValue> = SPECS
+    merge_specs(SPECS, files, overrides)
+}
+
+/// [`merge`] for another node's declarations (`puma_node` shares this
+/// parameter handling with its own table).
+pub fn merge_specs(
+    specs: &[ParamSpec],
+    files: &[Vec<(String, ParameterValue)>],
+    overrides: &[(String, ParameterValue)],
+) -> Result<BTreeMap<String, ParameterValue>, ParamError> {
+    let mut values: BTreeMap<String, ParameterValue> = specs
         .iter()
         .map(|s| (s.name.to_string(), (s.default)()))
         .collect();
     for (name, v) in files.iter().flatten().chain(overrides) {
         if !values.contains_key(name) {
-            let known: Vec<&str> = SPECS.iter().map(|s| s.name).collect();
+            let known: Vec<&str> = specs.iter().map(|s| s.name).collect();
             return Err(perr(
                 name,
                 format!("unknown parameter (known: {})", known.join(", ")),
@@ -239,18 +249,33 @@ pub fn from_args(args: &RosArgs, fq_node_name: &str) -> Result<NodeParams, Strin
     validate(&values).map_err(|e| e.to_string())
 }
 
-fn get<'a>(v: &'a BTreeMap<String, ParameterValue>, name: &str) -> &'a ParameterValue {
+/// Merged raw values of `specs` from the command line's files and `-p`
+/// overrides, for a node that validates them itself.
+pub fn values_from_args(
+    args: &RosArgs,
+    fq_node_name: &str,
+    specs: &[ParamSpec],
+) -> Result<BTreeMap<String, ParameterValue>, String> {
+    let files = args
+        .params_files
+        .iter()
+        .map(|p| super::params_yaml::load(p, fq_node_name))
+        .collect::<Result<Vec<_>, _>>()?;
+    merge_specs(specs, &files, &args.params).map_err(|e| e.to_string())
+}
+
+pub fn get<'a>(v: &'a BTreeMap<String, ParameterValue>, name: &str) -> &'a ParameterValue {
     v.get(name).expect("merge() fills every declared parameter")
 }
 
-fn string(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<String, ParamError> {
+pub fn string(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<String, ParamError> {
     match get(v, name) {
         V::String(s) => Ok(s.clone()),
         other => Err(perr(name, format!("expected a string, got {other:?}"))),
     }
 }
 
-fn number(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<f64, ParamError> {
+pub fn number(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<f64, ParamError> {
     let x = match get(v, name) {
         V::Double(d) => *d,
         V::Integer(i) => *i as f64,
@@ -263,7 +288,7 @@ fn number(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<f64, Param
     }
 }
 
-fn positive(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<f64, ParamError> {
+pub fn positive(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<f64, ParamError> {
     let x = number(v, name)?;
     if x > 0.0 {
         Ok(x)
@@ -272,14 +297,14 @@ fn positive(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<f64, Par
     }
 }
 
-fn integer(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<i64, ParamError> {
+pub fn integer(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<i64, ParamError> {
     match get(v, name) {
         V::Integer(i) => Ok(*i),
         other => Err(perr(name, format!("expected an integer, got {other:?}"))),
     }
 }
 
-fn reliability(
+pub fn reliability(
     v: &BTreeMap<String, ParameterValue>,
     name: &str,
 ) -> Result<Reliability, ParamError> {
@@ -293,7 +318,7 @@ fn reliability(
     }
 }
 
-fn depth(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<usize, ParamError> {
+pub fn depth(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<usize, ParamError> {
     let d = integer(v, name)?;
     if (1..=10_000).contains(&d) {
         Ok(d as usize)
@@ -302,7 +327,7 @@ fn depth(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<usize, Para
     }
 }
 
-fn topic(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<String, ParamError> {
+pub fn topic(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<String, ParamError> {
     let t = string(v, name)?;
     let ok = !t.is_empty()
         && t.trim_start_matches(['/', '~'])

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# DDS integration tests of pilot_node, every one inside netns-run (a private
+# DDS integration tests of pilot_node and puma_node, every one inside netns-run (a private
 # network namespace with only loopback). Called by .ci/run; runnable by hand:
 #   bash tests/harness/run_integration.sh
-# Creates/uses a venv at $REPO/.venv, builds pilot_node (and the biopilot CLI
-# for the FRF reference), prints one PASS/FAIL line per test and a closing
+# Creates/uses a venv at $REPO/.venv, builds pilot_node, puma_node (and the
+# biopilot CLI for the FRF and Puma references), prints one PASS/FAIL line per test and a closing
 # "N passed, M failed" line; exits non-zero on any failure.
 set -uo pipefail
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -27,10 +27,11 @@ if ! "$VENV/bin/python" -c "import cyclonedds, numpy, pytest" 2>/dev/null; then
 fi
 PY="$VENV/bin/python"
 
-echo "run_integration: building pilot_node and biopilot"
-cargo build -q --release --bin pilot_node --bin biopilot || { echo "run_integration: cargo build failed" >&2; exit 1; }
+echo "run_integration: building pilot_node, puma_node and biopilot"
+cargo build -q --release --bin pilot_node --bin puma_node --bin biopilot || { echo "run_integration: cargo build failed" >&2; exit 1; }
 export PILOT_NODE="$REPO/target/release/pilot_node"
 export BIOPILOT="$REPO/target/release/biopilot"
+export PUMA_NODE="$REPO/target/release/puma_node"
 
 # The FRF reference is `biopilot frf`; REFERENCE=numpy uses numpy on the same
 # exported model where the CLI has no frf command.
@@ -69,7 +70,10 @@ run frf-sine-3hz "$PY" $H/it_frf.py --signal sine --freq 3 --amplitude 2 --durat
 run frf-multisine "$PY" $H/it_frf.py --signal multisine --freqs 0.5,1,2,3,4,5,7,10 --amplitude 0.5 --duration 6 --tail 8 --reference "$REFERENCE"
 run bad-input    "$PY" $H/it_bad_input.py
 run lockstep     "$PY" $H/it_lockstep.py
+run puma-type-names "$PY" $H/it_puma_type_names.py
+run puma-lockstep   "$PY" $H/it_puma_lockstep.py
+run puma-bad-input  "$PY" $H/it_puma_bad_input.py
 
-echo "pilot_node integration: $passed passed, $failed failed${failed_names:+ (${failed_names[*]})}"
+echo "pilot_node/puma_node integration: $passed passed, $failed failed${failed_names:+ (${failed_names[*]})}"
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -1,0 +1,447 @@
+//! Start-up and shutdown of `puma_node`: arguments, parameters, trim, step
+//! thread, DDS entities, signals. Mirrors `node::app` (pilot_node) and reuses
+//! its command line, parameter-file, QoS, message and timing modules.
+use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+use std::sync::Arc;
+use std::time::Duration;
+
+use ros2_client::{
+    Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions, ParameterValue,
+};
+use tokio::sync::watch;
+
+use super::core::{CoreConfig, VehicleCore};
+use super::diagnostics::PumaDiagnostics;
+use super::excitation::AXES;
+use super::io::{input_task, OutputTask};
+use super::note;
+use super::params::{self, PumaParams, SPECS};
+use super::step_loop::{PumaLoop, PumaStats};
+use crate::node::messages::{AccelStamped, DiagnosticArray, InceptorDeflection, RosType};
+use crate::node::params::{Mode, Reliability};
+use crate::node::qos;
+use crate::node::ros_args::{self, resolve_topic, RosArgs};
+use crate::node::step_loop::{configure_thread, EventFd};
+use crate::vehicle::InflowModel;
+
+pub const DEFAULT_NAMESPACE: &str = "/biopilot";
+pub const DEFAULT_NODE_NAME: &str = "puma";
+const RING_CAPACITY: usize = 4096;
+
+pub const USAGE: &str = "\
+puma_node: nonlinear SA330 Puma, /pilot/inceptors (biopilot_msgs/msg/InceptorDeflection) in,
+/cockpit/accel (geometry_msgs/msg/AccelStamped, pilot seat, perturbation from trim) and
+/diagnostics out.
+
+usage: puma_node [--ros-args [-p NAME:=VALUE]... [--params-file FILE]... [-r FROM:=TO]...
+                 [-r __ns:=/NS] [-r __node:=NAME]]
+
+With no arguments it trims in hover and steps at 1 kHz (wall mode).
+Parameters: see docs/puma_node.md, e.g. -p mode:=lockstep -p speed_kt:=60
+  -p excitation.type:=doublet -p excitation.channel:=cyclic_lateral -p excitation.amplitude:=0.01";
+
+/// Everything resolved before any DDS entity exists.
+pub struct Setup {
+    pub args: RosArgs,
+    pub namespace: String,
+    pub node_name: String,
+    pub params: PumaParams,
+    pub core: VehicleCore,
+    pub input_topic: String,
+    pub output_topic: String,
+    pub diagnostics_topic: String,
+}
+
+impl Setup {
+    pub fn fq_name(&self) -> String {
+        format!(
+            "{}/{}",
+            self.namespace.trim_end_matches('/'),
+            self.node_name
+        )
+    }
+}
+
+/// The core configuration the node builds from its parameters (the CLI's
+/// `biopilot puma simulate` builds the same one, so the two agree exactly).
+pub fn core_config(p: &PumaParams) -> CoreConfig {
+    CoreConfig {
+        speed_kt: p.speed_kt,
+        params: p.vehicle(),
+        dt: p.step_s(),
+        max_input: p.max_input,
+        input_timeout_s: p.input_timeout_s,
+        input_decay_tau_s: p.input_decay_tau_s,
+        excitation: p.excitation,
+    }
+}
+
+/// Parses and validates everything and trims; every error names its cause.
+pub fn setup(argv: &[String]) -> Result<Setup, String> {
+    let args = ros_args::parse(argv, DEFAULT_NODE_NAME).map_err(|e| e.to_string())?;
+    let namespace = args
+        .namespace
+        .clone()
+        .unwrap_or_else(|| DEFAULT_NAMESPACE.into());
+    let node_name = args
+        .node_name
+        .clone()
+        .unwrap_or_else(|| DEFAULT_NODE_NAME.into());
+    let fq = format!("{}/{}", namespace.trim_end_matches('/'), node_name);
+    let params = params::from_args(&args, &fq)?;
+    if args.help {
+        return Err("help".into());
+    }
+    let core = VehicleCore::new(core_config(&params))?;
+    let topic = |t: &str| resolve_topic(t, &namespace, &node_name, &args.remaps);
+    Ok(Setup {
+        input_topic: topic(&params.input_topic),
+        output_topic: topic(&params.output_topic),
+        diagnostics_topic: topic(&params.diagnostics_topic),
+        args,
+        namespace,
+        node_name,
+        params,
+        core,
+    })
+}
+
+fn inflow_name(m: InflowModel) -> String {
+    match m {
+        InflowModel::PittPeters => "pitt_peters".into(),
+        InflowModel::Uniform { tau } => format!("momentum (tau {tau} s)"),
+    }
+}
+
+/// Configuration lines shared by the start-up report and the diagnostics.
+fn config_values(s: &Setup) -> Vec<(String, String)> {
+    let p = &s.params;
+    let t = s.core.trim();
+    let e = &p.excitation;
+    let mut v = vec![
+        ("speed_kt".to_string(), format!("{}", p.speed_kt)),
+        ("scas".into(), if p.scas { "on" } else { "off" }.into()),
+        ("gearing".into(), format!("{:?}", p.gearing)),
+        ("inflow".into(), inflow_name(p.inflow)),
+        ("step_s".into(), format!("{}", p.step_s())),
+        (
+            "trim_residual_m_s2".into(),
+            format!("{:.2e}", t.residual_norm),
+        ),
+        ("excitation".into(), e.kind.as_str().into()),
+    ];
+    if e.kind != super::excitation::Kind::None {
+        v.push((
+            "excitation_detail".into(),
+            format!(
+                "{} amplitude {} rad, start {} s, duration {} s, f {}..{} Hz",
+                AXES[e.axis],
+                e.amplitude,
+                e.start_s,
+                e.duration_s,
+                e.frequency_hz,
+                e.frequency_end_hz
+            ),
+        ));
+    }
+    v
+}
+
+/// The start-up report.
+pub fn describe(s: &Setup) -> Vec<String> {
+    let t = s.core.trim();
+    let mut lines = vec![format!(
+        "puma_node {}: SA330 Puma trimmed at {} kt (theta_0 {:.3} deg, residual {:.1e} m/s^2), \
+         {} states, mode {}, step {} s",
+        s.fq_name(),
+        s.params.speed_kt,
+        t.controls.theta_0.to_degrees(),
+        t.residual_norm,
+        s.core.state().len(),
+        s.params.mode.as_str(),
+        s.params.step_s()
+    )];
+    for (k, v) in config_values(s) {
+        lines.push(format!("  {k}: {v}"));
+    }
+    lines.push(format!(
+        "  inceptors from {}; publishing {} (frame {}) and {} ({} s)",
+        s.input_topic,
+        s.output_topic,
+        s.params.frame_id,
+        s.diagnostics_topic,
+        s.params.diagnostics_period_s
+    ));
+    if s.params.mode == Mode::Lockstep {
+        lines.push(format!(
+            "  lockstep: publishing the initial trim state first (repeated every {} s until the \
+             first inceptor sample)",
+            s.params.kick_period_s
+        ));
+    }
+    for note in &s.args.ignored {
+        lines.push(format!("  ignored ROS argument: {note}"));
+    }
+    lines
+}
+
+/// The declared ROS parameters: the start-up values, read-only afterwards.
+fn param_values(p: &PumaParams) -> Vec<(&'static str, ParameterValue)> {
+    use ParameterValue as V;
+    let rel = |r: Reliability| {
+        V::String(
+            match r {
+                Reliability::BestEffort => "best_effort",
+                Reliability::Reliable => "reliable",
+            }
+            .into(),
+        )
+    };
+    let e = &p.excitation;
+    let (inflow, tau) = match p.inflow {
+        InflowModel::PittPeters => ("pitt_peters", 0.15),
+        InflowModel::Uniform { tau } => ("momentum", tau),
+    };
+    vec![
+        ("mode", V::String(p.mode.as_str().into())),
+        ("step_hz", V::Double(p.step_hz)),
+        ("dt", V::Double(p.dt)),
+        ("speed_kt", V::Double(p.speed_kt)),
+        ("scas", V::Boolean(p.scas)),
+        ("gearing.collective", V::Double(p.gearing[0])),
+        ("gearing.cyclic_longitudinal", V::Double(p.gearing[1])),
+        ("gearing.cyclic_lateral", V::Double(p.gearing[2])),
+        ("gearing.pedals", V::Double(p.gearing[3])),
+        ("inflow", V::String(inflow.into())),
+        ("inflow_tau_s", V::Double(tau)),
+        ("excitation.type", V::String(e.kind.as_str().into())),
+        ("excitation.channel", V::String(AXES[e.axis].into())),
+        ("excitation.amplitude", V::Double(e.amplitude)),
+        ("excitation.start_s", V::Double(e.start_s)),
+        ("excitation.duration_s", V::Double(e.duration_s)),
+        ("excitation.frequency_hz", V::Double(e.frequency_hz)),
+        ("excitation.frequency_end_hz", V::Double(e.frequency_end_hz)),
+        ("max_input", V::Double(p.max_input)),
+        ("input_timeout_s", V::Double(p.input_timeout_s)),
+        ("input_decay_tau_s", V::Double(p.input_decay_tau_s)),
+        ("input_topic", V::String(p.input_topic.clone())),
+        ("output_topic", V::String(p.output_topic.clone())),
+        ("diagnostics_topic", V::String(p.diagnostics_topic.clone())),
+        ("frame_id", V::String(p.frame_id.clone())),
+        ("qos.input.reliability", rel(p.input_reliability)),
+        ("qos.input.depth", V::Integer(p.input_depth as i64)),
+        ("qos.output.reliability", rel(p.output_reliability)),
+        ("qos.output.depth", V::Integer(p.output_depth as i64)),
+        ("diagnostics_period_s", V::Double(p.diagnostics_period_s)),
+        ("lockstep.kick_period_s", V::Double(p.kick_period_s)),
+        ("use_sim_time", V::Boolean(p.use_sim_time)),
+        ("rt_priority", V::Integer(p.rt_priority as i64)),
+        ("step_cpu", V::Integer(p.step_cpu as i64)),
+    ]
+}
+
+fn domain_id() -> Result<u16, String> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Err(_) => Ok(0),
+        Ok(s) if s.trim().is_empty() => Ok(0),
+        Ok(s) => s
+            .trim()
+            .parse::<u16>()
+            .ok()
+            .filter(|d| *d <= 232)
+            .ok_or_else(|| format!("ROS_DOMAIN_ID must be 0..=232, got \"{s}\"")),
+    }
+}
+
+fn dds_err(what: &str, e: impl std::fmt::Debug) -> String {
+    format!("DDS: cannot create {what}: {e:?}")
+}
+
+fn print_usage() {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stdout(), "{USAGE}");
+}
+
+/// Runs the node until SIGINT/SIGTERM. Returns the process exit code.
+pub fn run(argv: &[String]) -> i32 {
+    let wants_help = argv.iter().any(|a| a == "-h" || a == "--help");
+    let s = match setup(argv) {
+        Ok(s) => s,
+        Err(_) if wants_help => {
+            print_usage();
+            return 0;
+        }
+        Err(e) => {
+            note(&format!("puma_node: {e}"));
+            return 2;
+        }
+    };
+    for line in describe(&s) {
+        note(&line);
+    }
+    match run_node(s) {
+        Ok(()) => 0,
+        Err(e) => {
+            note(&format!("puma_node: {e}"));
+            1
+        }
+    }
+}
+
+fn run_node(s: Setup) -> Result<(), String> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .thread_name("puma-io")
+        .build()
+        .map_err(|e| format!("cannot start the I/O runtime: {e}"))?;
+    rt.block_on(run_async(s))
+}
+
+async fn run_async(s: Setup) -> Result<(), String> {
+    let p = s.params.clone();
+    let fq_name = s.fq_name();
+    let config = config_values(&s);
+    let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?))
+        .map_err(|e| dds_err("the DDS participant", e))?;
+    let declared = param_values(&p);
+    debug_assert_eq!(declared.len(), SPECS.len());
+    let fixed: std::collections::BTreeMap<String, String> = declared
+        .iter()
+        .map(|(k, v)| (k.to_string(), format!("{v:?}")))
+        .collect();
+    let mut options = NodeOptions::new()
+        .enable_rosout(true)
+        .start_parameter_services(true)
+        .parameter_validator(Box::new(move |name, value| {
+            if name == "use_sim_time" || fixed.get(name) == Some(&format!("{value:?}")) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "puma_node parameters are read-only after start-up ({name}); restart the \
+                     node with --ros-args -p {name}:=VALUE"
+                ))
+            }
+        }));
+    for (name, v) in declared {
+        options = options.declare_parameter(name, v);
+    }
+    let node_name = NodeName::new(&s.namespace, &s.node_name)
+        .map_err(|e| format!("node name {fq_name}: {e:?}"))?;
+    let mut node = context
+        .new_node(node_name, options)
+        .map_err(|e| dds_err("the node", e))?;
+
+    let name = |t: &str| Name::parse(t).map_err(|e| format!("topic {t}: {e:?}"));
+    let in_qos = qos::profile(p.input_reliability, p.input_depth);
+    let out_qos = qos::profile(p.output_reliability, p.output_depth);
+    let in_topic = node
+        .create_topic(
+            &name(&s.input_topic)?,
+            MessageTypeName::new(InceptorDeflection::PACKAGE, InceptorDeflection::NAME),
+            &in_qos,
+        )
+        .map_err(|e| dds_err("the input topic", e))?;
+    let out_topic = node
+        .create_topic(
+            &name(&s.output_topic)?,
+            MessageTypeName::new(AccelStamped::PACKAGE, AccelStamped::NAME),
+            &out_qos,
+        )
+        .map_err(|e| dds_err("the output topic", e))?;
+    let diag_topic = node
+        .create_topic(
+            &name(&s.diagnostics_topic)?,
+            MessageTypeName::new(DiagnosticArray::PACKAGE, DiagnosticArray::NAME),
+            &qos::diagnostics(),
+        )
+        .map_err(|e| dds_err("the diagnostics topic", e))?;
+    let sub = node
+        .create_subscription::<InceptorDeflection>(&in_topic, Some(in_qos))
+        .map_err(|e| dds_err("the input subscription", e))?;
+    let accel = node
+        .create_publisher::<AccelStamped>(&out_topic, Some(out_qos))
+        .map_err(|e| dds_err("the output publisher", e))?;
+    let diagnostics = node
+        .create_publisher::<DiagnosticArray>(&diag_topic, Some(qos::diagnostics()))
+        .map_err(|e| dds_err("the diagnostics publisher", e))?;
+    let spinner = node.spinner().map_err(|e| dds_err("the spinner", e))?;
+    tokio::spawn(spinner.spin());
+
+    let (in_prod, in_cons) = rtrb::RingBuffer::new(RING_CAPACITY);
+    let (out_prod, out_cons) = rtrb::RingBuffer::new(RING_CAPACITY);
+    let stats = Arc::new(PumaStats::default());
+    let wake = EventFd::new().map_err(|e| format!("eventfd: {e}"))?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let step_loop = PumaLoop::new(
+        s.core,
+        in_cons,
+        out_prod,
+        stats.clone(),
+        wake.try_clone().map_err(|e| format!("eventfd: {e}"))?,
+    );
+    let period_ns = (p.step_s() * 1e9).round() as u64;
+    let (mode, rt_prio, cpu, kick) = (p.mode, p.rt_priority, p.step_cpu, p.kick_period_s);
+    let stop_step = stop.clone();
+    let step_thread = std::thread::Builder::new()
+        .name("puma-step".into())
+        .spawn(move || {
+            for n in configure_thread(rt_prio, cpu) {
+                note(&format!("puma_node: {n}"));
+            }
+            step_loop.run(mode, period_ns, kick, stop_step)
+        })
+        .map_err(|e| format!("cannot start the step thread: {e}"))?;
+
+    let (stop_tx, stop_rx) = watch::channel(false);
+    let output = OutputTask {
+        node: &node,
+        accel: &accel,
+        diagnostics: &diagnostics,
+        ring: out_cons,
+        wake,
+        stats: stats.clone(),
+        diag: PumaDiagnostics::new(fq_name.clone(), p.mode, config),
+        period: Duration::from_secs_f64(p.diagnostics_period_s),
+        frame_id: p.frame_id.clone(),
+        sim_stamps: p.use_sim_time && p.mode == Mode::Wall,
+    };
+    let input = input_task(
+        &sub,
+        in_prod,
+        stats.clone(),
+        step_thread.thread().clone(),
+        p.mode,
+        stop_rx.clone(),
+    );
+    let signals = async {
+        use tokio::signal::unix::{signal, SignalKind};
+        let (mut int, mut term) = match (
+            signal(SignalKind::interrupt()),
+            signal(SignalKind::terminate()),
+        ) {
+            (Ok(i), Ok(t)) => (i, t),
+            _ => return "signal handlers unavailable",
+        };
+        tokio::select! {
+            _ = int.recv() => "SIGINT",
+            _ = term.recv() => "SIGTERM",
+        }
+    };
+    note("puma_node: running (Ctrl-C to stop)");
+    let out_rx = stop_rx.clone();
+    let (_, (diag, snap), why) = tokio::join!(input, output.run(out_rx), async {
+        let why = signals.await;
+        let _ = stop_tx.send(true);
+        why
+    });
+    stop.store(true, Relaxed);
+    step_thread.thread().unpark();
+    let _ = step_thread.join();
+    note(&format!(
+        "puma_node: {why}, stopped. {}",
+        diag.summary(&snap)
+    ));
+    node.stop_spinner();
+    Ok(())
+}

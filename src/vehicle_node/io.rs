@@ -1,0 +1,175 @@
+//! DDS I/O of `puma_node` on tokio: the input task hands inceptor samples to
+//! the step thread, the output task publishes the step records as
+//! AccelStamped, and the diagnostics. Nothing here runs on the step thread.
+use std::sync::atomic::Ordering::Relaxed;
+use std::sync::Arc;
+use std::time::Duration;
+
+use futures::StreamExt;
+use ros2_client::{Node, Publisher, Subscription};
+use rtrb::{Consumer, Producer};
+use tokio::io::unix::AsyncFd;
+use tokio::sync::watch;
+
+use super::core::InceptorSample;
+use super::diagnostics::{PumaDiagnostics, Snapshot};
+use super::note;
+use super::step_loop::{AccelRecord, PumaStats};
+use crate::node::messages::{
+    Accel, AccelStamped, DiagnosticArray, Header, InceptorDeflection, Time, Vector3,
+};
+use crate::node::params::Mode;
+use crate::node::step_loop::EventFd;
+use crate::node::timing;
+
+/// Receives InceptorDeflection and pushes samples into the input ring. In
+/// lockstep the step thread is unparked after each push.
+pub async fn input_task(
+    sub: &Subscription<InceptorDeflection>,
+    mut ring: Producer<InceptorSample>,
+    stats: Arc<PumaStats>,
+    step_thread: std::thread::Thread,
+    mode: Mode,
+    mut stop: watch::Receiver<bool>,
+) {
+    let mut stream = std::pin::pin!(sub.async_stream());
+    let (mut dropped, mut decode_errors) = (0u64, 0u64);
+    loop {
+        tokio::select! {
+            item = stream.next() => {
+                let Some(item) = item else { return };
+                match item {
+                    Ok((msg, _info)) => {
+                        let s = InceptorSample {
+                            stamp_ns: msg.header.stamp.to_nanos(),
+                            values: [msg.collective, msg.cyclic_longitudinal, msg.cyclic_lateral],
+                            received_mono_ns: timing::monotonic_ns(),
+                        };
+                        if ring.push(s).is_err() {
+                            dropped += 1;
+                            stats.input_dropped.store(dropped, Relaxed);
+                        }
+                        if mode == Mode::Lockstep {
+                            step_thread.unpark();
+                        }
+                    }
+                    Err(_) => {
+                        decode_errors += 1;
+                        stats.decode_errors.store(decode_errors, Relaxed);
+                    }
+                }
+            }
+            _ = stop.changed() => return,
+        }
+    }
+}
+
+/// Everything the output task needs.
+pub struct OutputTask<'a> {
+    pub node: &'a Node,
+    pub accel: &'a Publisher<AccelStamped>,
+    pub diagnostics: &'a Publisher<DiagnosticArray>,
+    pub ring: Consumer<AccelRecord>,
+    pub wake: EventFd,
+    pub stats: Arc<PumaStats>,
+    pub diag: PumaDiagnostics,
+    pub period: Duration,
+    pub frame_id: String,
+    pub sim_stamps: bool,
+}
+
+fn message(rec: &AccelRecord, stamp: Time, frame_id: &str) -> AccelStamped {
+    let a = rec.accel;
+    AccelStamped {
+        header: Header {
+            stamp,
+            frame_id: frame_id.to_string(),
+        },
+        accel: Accel {
+            linear: Vector3 {
+                x: a[0],
+                y: a[1],
+                z: a[2],
+            },
+            angular: Vector3 {
+                x: a[3],
+                y: a[4],
+                z: a[5],
+            },
+        },
+    }
+}
+
+impl OutputTask<'_> {
+    /// Runs until `stop` changes; returns the diagnostics for the summary.
+    pub async fn run(mut self, mut stop: watch::Receiver<bool>) -> (PumaDiagnostics, Snapshot) {
+        let fd = match self.wake.try_clone() {
+            Ok(fd) => fd,
+            Err(e) => {
+                note(&format!(
+                    "puma_node: cannot duplicate the step eventfd: {e}"
+                ));
+                return (self.diag, Snapshot::default());
+            }
+        };
+        // SAFETY: the AsyncFd owns the descriptor (OwnedFd inside EventFd).
+        let wake = match unsafe { AsyncFd::register(fd) } {
+            Ok(w) => w,
+            Err(e) => {
+                note(&format!("puma_node: cannot poll the step eventfd: {e}"));
+                return (self.diag, Snapshot::default());
+            }
+        };
+        let mut tick = tokio::time::interval(self.period);
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        tick.tick().await;
+        let mut publish_errors = 0u64;
+        let mut stop_reported = false;
+        loop {
+            tokio::select! {
+                guard = wake.readable() => {
+                    let Ok(mut guard) = guard else { break };
+                    guard.get_inner().drain();
+                    guard.clear_ready();
+                    while let Ok(rec) = self.ring.pop() {
+                        self.diag.record_step(&rec);
+                        let stamp = if self.sim_stamps {
+                            Time::from_nanos(self.node.time_now().to_nanos())
+                        } else {
+                            Time::from_nanos(rec.stamp_ns)
+                        };
+                        let msg = message(&rec, stamp, &self.frame_id);
+                        if self.accel.async_publish(msg).await.is_err() {
+                            publish_errors += 1;
+                        }
+                        self.diag.record_publish(&rec, timing::monotonic_ns());
+                    }
+                    if !stop_reported && self.stats.stopped.load(Relaxed) {
+                        stop_reported = true;
+                        let why = self.stats.stop_reason.get().map(String::as_str).unwrap_or("?");
+                        note(&format!("puma_node: ERROR: {why}"));
+                        // Say so at once rather than at the next period.
+                        let snap = Snapshot::read(&self.stats, publish_errors);
+                        let stamp = Time::from_nanos(self.node.time_now().to_nanos());
+                        let arr = self.diag.status(snap, Some(why), stamp);
+                        if self.diagnostics.async_publish(arr).await.is_err() {
+                            publish_errors += 1;
+                        }
+                    }
+                }
+                _ = tick.tick() => {
+                    let snap = Snapshot::read(&self.stats, publish_errors);
+                    let why = self.stats.stop_reason.get().map(String::as_str);
+                    let stamp = Time::from_nanos(self.node.time_now().to_nanos());
+                    let arr = self.diag.status(snap, why, stamp);
+                    if self.diagnostics.async_publish(arr).await.is_err() {
+                        publish_errors += 1;
+                    }
+                }
+                _ = stop.changed() => break,
+            }
+        }
+        let snap = Snapshot::read(&self.stats, publish_errors);
+        (self.diag, snap)
+    }
+}

@@ -1,0 +1,506 @@
+//! `puma_node`'s ROS parameters: declarations with defaults, merged and read by
+//! the shared machinery of `node::params` (files then `-p`, unknown names are
+//! errors), validated into [`PumaParams`]. Values are fixed after start-up.
+use std::collections::BTreeMap;
+
+use ros2_client::ParameterValue;
+
+use crate::node::params::{
+    depth, get, integer, number, perr, positive, reliability, string, topic, Mode, ParamError,
+    ParamSpec, Reliability,
+};
+use crate::node::ros_args::RosArgs;
+use crate::vehicle::{InflowModel, Params};
+
+use super::excitation::{Excitation, Kind, AXES};
+
+/// Pitt-Peters is usable only below this speed (docs/puma.md: its L matrix
+/// becomes singular near mu = 0.15 and the explicit integration diverges).
+pub const PITT_PETERS_MAX_KT: f64 = 50.0;
+
+/// Validated parameters.
+#[derive(Debug, Clone)]
+pub struct PumaParams {
+    pub mode: Mode,
+    pub step_hz: f64,
+    pub dt: f64,
+    pub speed_kt: f64,
+    pub scas: bool,
+    /// collective, cyclic_longitudinal, cyclic_lateral, pedals.
+    pub gearing: [f64; 4],
+    pub inflow: InflowModel,
+    pub excitation: Excitation,
+    pub max_input: f64,
+    pub input_timeout_s: f64,
+    pub input_decay_tau_s: f64,
+    pub input_topic: String,
+    pub output_topic: String,
+    pub diagnostics_topic: String,
+    pub frame_id: String,
+    pub input_reliability: Reliability,
+    pub input_depth: usize,
+    pub output_reliability: Reliability,
+    pub output_depth: usize,
+    pub diagnostics_period_s: f64,
+    /// Lockstep: republish the initial (trim) output this often until the first
+    /// inceptor sample is accepted; 0 = publish it once.
+    pub kick_period_s: f64,
+    pub use_sim_time: bool,
+    pub rt_priority: i32,
+    pub step_cpu: i32,
+}
+
+impl PumaParams {
+    /// The vehicle step, s (1/step_hz in wall mode, dt in lockstep).
+    pub fn step_s(&self) -> f64 {
+        match self.mode {
+            Mode::Wall => 1.0 / self.step_hz,
+            Mode::Lockstep => self.dt,
+        }
+    }
+
+    /// The vehicle model's parameters (defaults of `vehicle::Params` with the
+    /// node's SCAS, gearing and inflow choices).
+    pub fn vehicle(&self) -> Params {
+        let mut p = Params::default();
+        p.scas.enabled = self.scas;
+        p.gearing = self.gearing;
+        p.rotor.inflow = self.inflow;
+        p
+    }
+}
+
+macro_rules! spec {
+    ($name:literal, $default:expr, $desc:literal) => {
+        ParamSpec {
+            name: $name,
+            default: || $default,
+            description: $desc,
+        }
+    };
+}
+
+use ParameterValue as V;
+
+/// Every parameter `puma_node` declares (docs/puma_node.md mirrors this table).
+pub const SPECS: &[ParamSpec] = &[
+    spec!("mode", V::String("wall".into()), "wall | lockstep"),
+    spec!("step_hz", V::Double(1000.0), "wall mode step rate, Hz"),
+    spec!(
+        "dt",
+        V::Double(0.001),
+        "lockstep vehicle step, s (at most 0.002)"
+    ),
+    spec!(
+        "speed_kt",
+        V::Double(0.0),
+        "trim airspeed, kt (0 = hover; straight level flight)"
+    ),
+    spec!("scas", V::Boolean(true), "rate-feedback SCAS on/off"),
+    spec!(
+        "gearing.collective",
+        V::Double(1.0),
+        "gearing ratio G, rad blade pitch per rad inceptor"
+    ),
+    spec!(
+        "gearing.cyclic_longitudinal",
+        V::Double(1.0),
+        "gearing ratio G"
+    ),
+    spec!("gearing.cyclic_lateral", V::Double(1.0), "gearing ratio G"),
+    spec!("gearing.pedals", V::Double(1.0), "gearing ratio G"),
+    spec!(
+        "inflow",
+        V::String("momentum".into()),
+        "momentum (lagged uniform, default) | pitt_peters (below 50 kt only)"
+    ),
+    spec!(
+        "inflow_tau_s",
+        V::Double(0.15),
+        "time constant of the momentum inflow lag, s"
+    ),
+    spec!(
+        "excitation.type",
+        V::String("none".into()),
+        "none | step | doublet | sine | sweep"
+    ),
+    spec!(
+        "excitation.channel",
+        V::String("collective".into()),
+        "collective | cyclic_longitudinal | cyclic_lateral | pedals"
+    ),
+    spec!(
+        "excitation.amplitude",
+        V::Double(0.0),
+        "rad of inceptor rotation, added to the pilot's"
+    ),
+    spec!(
+        "excitation.start_s",
+        V::Double(1.0),
+        "simulation time of the start, s"
+    ),
+    spec!(
+        "excitation.duration_s",
+        V::Double(1.0),
+        "length, s (0 = for ever for step and sine)"
+    ),
+    spec!(
+        "excitation.frequency_hz",
+        V::Double(1.0),
+        "sine frequency; sweep start frequency, Hz"
+    ),
+    spec!(
+        "excitation.frequency_end_hz",
+        V::Double(10.0),
+        "sweep end frequency, Hz"
+    ),
+    spec!(
+        "max_input",
+        V::Double(0.5),
+        "reject inceptor samples with any field above this magnitude, rad"
+    ),
+    spec!(
+        "input_timeout_s",
+        V::Double(0.1),
+        "wall mode: hold the last valid sample this long, then decay to trim"
+    ),
+    spec!(
+        "input_decay_tau_s",
+        V::Double(0.05),
+        "wall mode: time constant of that decay, s"
+    ),
+    spec!(
+        "input_topic",
+        V::String("/pilot/inceptors".into()),
+        "biopilot_msgs/msg/InceptorDeflection input"
+    ),
+    spec!(
+        "output_topic",
+        V::String("/cockpit/accel".into()),
+        "geometry_msgs/msg/AccelStamped output"
+    ),
+    spec!(
+        "diagnostics_topic",
+        V::String("/diagnostics".into()),
+        "diagnostic_msgs/msg/DiagnosticArray output"
+    ),
+    spec!(
+        "frame_id",
+        V::String("pilot_seat".into()),
+        "header.frame_id of the output"
+    ),
+    spec!(
+        "qos.input.reliability",
+        V::String("best_effort".into()),
+        "best_effort | reliable"
+    ),
+    spec!(
+        "qos.input.depth",
+        V::Integer(10),
+        "keep-last depth of the input reader"
+    ),
+    spec!(
+        "qos.output.reliability",
+        V::String("reliable".into()),
+        "best_effort | reliable"
+    ),
+    spec!(
+        "qos.output.depth",
+        V::Integer(10),
+        "keep-last depth of the output writer"
+    ),
+    spec!(
+        "diagnostics_period_s",
+        V::Double(1.0),
+        "diagnostics publishing period, s"
+    ),
+    spec!(
+        "lockstep.kick_period_s",
+        V::Double(0.5),
+        "lockstep: republish the initial output this often until the first input; 0 = once"
+    ),
+    spec!(
+        "use_sim_time",
+        V::Boolean(false),
+        "wall mode stamps from /clock; lockstep always uses input stamps"
+    ),
+    spec!(
+        "rt_priority",
+        V::Integer(0),
+        "SCHED_FIFO priority of the step thread, 1..99; 0 = normal scheduling"
+    ),
+    spec!(
+        "step_cpu",
+        V::Integer(-1),
+        "CPU to pin the step thread to; -1 = none"
+    ),
+];
+
+fn boolean(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<bool, ParamError> {
+    match get(v, name) {
+        V::Boolean(b) => Ok(*b),
+        other => Err(perr(name, format!("expected a bool, got {other:?}"))),
+    }
+}
+
+fn nonneg(v: &BTreeMap<String, ParameterValue>, name: &str) -> Result<f64, ParamError> {
+    let x = number(v, name)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(perr(name, format!("must be >= 0, got {x}")))
+    }
+}
+
+fn excitation(v: &BTreeMap<String, ParameterValue>) -> Result<Excitation, ParamError> {
+    let kind_s = string(v, "excitation.type")?;
+    let kind = Kind::parse(&kind_s).ok_or_else(|| {
+        perr(
+            "excitation.type",
+            format!("expected none, step, doublet, sine or sweep, got \"{kind_s}\""),
+        )
+    })?;
+    let ch = string(v, "excitation.channel")?;
+    let axis = AXES.iter().position(|a| *a == ch).ok_or_else(|| {
+        perr(
+            "excitation.channel",
+            format!("expected one of {}, got \"{ch}\"", AXES.join(", ")),
+        )
+    })?;
+    let e = Excitation {
+        kind,
+        axis,
+        amplitude: number(v, "excitation.amplitude")?,
+        start_s: nonneg(v, "excitation.start_s")?,
+        duration_s: nonneg(v, "excitation.duration_s")?,
+        frequency_hz: positive(v, "excitation.frequency_hz")?,
+        frequency_end_hz: positive(v, "excitation.frequency_end_hz")?,
+    };
+    e.validate().map_err(|reason| {
+        let name = reason
+            .split_whitespace()
+            .next()
+            .filter(|w| w.starts_with("excitation."))
+            .unwrap_or("excitation.type")
+            .to_string();
+        perr(&name, reason)
+    })?;
+    if e.amplitude.abs() > 0.35 {
+        return Err(perr(
+            "excitation.amplitude",
+            format!(
+                "at most 0.35 rad (20 deg) of inceptor rotation, got {}",
+                e.amplitude
+            ),
+        ));
+    }
+    Ok(e)
+}
+
+/// Checks every value; the first bad one is reported.
+pub fn validate(v: &BTreeMap<String, ParameterValue>) -> Result<PumaParams, ParamError> {
+    let mode = match string(v, "mode")?.as_str() {
+        "wall" => Mode::Wall,
+        "lockstep" => Mode::Lockstep,
+        other => {
+            return Err(perr(
+                "mode",
+                format!("expected wall or lockstep, got \"{other}\""),
+            ))
+        }
+    };
+    let step_hz = positive(v, "step_hz")?;
+    if !(500.0..=20_000.0).contains(&step_hz) {
+        return Err(perr(
+            "step_hz",
+            format!("must be 500..=20000 Hz (RK4 is validated up to a 2 ms step), got {step_hz}"),
+        ));
+    }
+    let dt = positive(v, "dt")?;
+    if dt > 2e-3 {
+        return Err(perr(
+            "dt",
+            format!("at most 0.002 s (RK4 is validated up to a 2 ms step), got {dt}"),
+        ));
+    }
+    let speed_kt = nonneg(v, "speed_kt")?;
+    if speed_kt > 160.0 {
+        return Err(perr("speed_kt", format!("at most 160 kt, got {speed_kt}")));
+    }
+    let inflow = match string(v, "inflow")?.as_str() {
+        "momentum" => InflowModel::Uniform {
+            tau: positive(v, "inflow_tau_s")?,
+        },
+        "pitt_peters" if speed_kt > PITT_PETERS_MAX_KT => {
+            return Err(perr(
+                "inflow",
+                format!(
+                    "pitt_peters diverges above about {PITT_PETERS_MAX_KT} kt in this model \
+                     (docs/puma.md); use momentum at {speed_kt} kt"
+                ),
+            ))
+        }
+        "pitt_peters" => InflowModel::PittPeters,
+        other => {
+            return Err(perr(
+                "inflow",
+                format!("expected momentum or pitt_peters, got \"{other}\""),
+            ))
+        }
+    };
+    let mut gearing = [0.0; 4];
+    for (g, name) in gearing.iter_mut().zip([
+        "gearing.collective",
+        "gearing.cyclic_longitudinal",
+        "gearing.cyclic_lateral",
+        "gearing.pedals",
+    ]) {
+        *g = number(v, name)?;
+        if !(0.0..=10.0).contains(g) {
+            return Err(perr(name, format!("must be in 0..=10, got {g}")));
+        }
+    }
+    let rt_priority = integer(v, "rt_priority")?;
+    if !(0..=99).contains(&rt_priority) {
+        return Err(perr(
+            "rt_priority",
+            format!("must be 0..=99, got {rt_priority}"),
+        ));
+    }
+    let step_cpu = integer(v, "step_cpu")?;
+    if !(-1..=1023).contains(&step_cpu) {
+        return Err(perr(
+            "step_cpu",
+            format!("must be -1 or a CPU index, got {step_cpu}"),
+        ));
+    }
+    let max_input = positive(v, "max_input")?;
+    let frame_id = string(v, "frame_id")?;
+    Ok(PumaParams {
+        mode,
+        step_hz,
+        dt,
+        speed_kt,
+        scas: boolean(v, "scas")?,
+        gearing,
+        inflow,
+        excitation: excitation(v)?,
+        max_input,
+        input_timeout_s: positive(v, "input_timeout_s")?,
+        input_decay_tau_s: positive(v, "input_decay_tau_s")?,
+        input_topic: topic(v, "input_topic")?,
+        output_topic: topic(v, "output_topic")?,
+        diagnostics_topic: topic(v, "diagnostics_topic")?,
+        frame_id,
+        input_reliability: reliability(v, "qos.input.reliability")?,
+        input_depth: depth(v, "qos.input.depth")?,
+        output_reliability: reliability(v, "qos.output.reliability")?,
+        output_depth: depth(v, "qos.output.depth")?,
+        diagnostics_period_s: positive(v, "diagnostics_period_s")?,
+        kick_period_s: nonneg(v, "lockstep.kick_period_s")?,
+        use_sim_time: boolean(v, "use_sim_time")?,
+        rt_priority: rt_priority as i32,
+        step_cpu: step_cpu as i32,
+    })
+}
+
+/// Reads the files named on the command line, merges `-p`, validates.
+pub fn from_args(args: &RosArgs, fq_node_name: &str) -> Result<PumaParams, String> {
+    let values = crate::node::params::values_from_args(args, fq_node_name, SPECS)?;
+    validate(&values).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::node::params::merge_specs;
+
+    fn with(overrides: &[(&str, ParameterValue)]) -> Result<PumaParams, ParamError> {
+        let o: Vec<_> = overrides
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.clone()))
+            .collect();
+        validate(&merge_specs(SPECS, &[], &o)?)
+    }
+
+    #[test]
+    fn defaults_are_valid_and_match_the_vehicle_defaults() {
+        let p = with(&[]).unwrap();
+        assert_eq!(p.mode, Mode::Wall);
+        assert_eq!(p.step_s(), 0.001);
+        assert_eq!(p.input_topic, "/pilot/inceptors");
+        assert_eq!(p.output_topic, "/cockpit/accel");
+        assert_eq!(p.excitation.kind, Kind::None);
+        let (node, lib) = (p.vehicle(), Params::default());
+        assert_eq!(node.gearing, lib.gearing);
+        assert_eq!(node.scas.enabled, lib.scas.enabled);
+        assert_eq!(node.rotor.inflow, lib.rotor.inflow);
+    }
+
+    #[test]
+    fn settings_reach_the_vehicle_and_the_excitation() {
+        let p = with(&[
+            ("mode", V::String("lockstep".into())),
+            ("dt", V::Double(0.0005)),
+            ("scas", V::Boolean(false)),
+            ("gearing.cyclic_lateral", V::Double(0.5)),
+            ("excitation.type", V::String("sweep".into())),
+            ("excitation.channel", V::String("pedals".into())),
+            ("excitation.amplitude", V::Double(0.01)),
+            ("excitation.frequency_end_hz", V::Integer(4)),
+        ])
+        .unwrap();
+        assert_eq!(p.step_s(), 0.0005);
+        let v = p.vehicle();
+        assert!(!v.scas.enabled);
+        assert_eq!(v.gearing, [1.0, 1.0, 0.5, 1.0]);
+        assert_eq!(p.excitation.kind, Kind::Sweep);
+        assert_eq!(p.excitation.axis, 3);
+        assert_eq!(p.excitation.frequency_end_hz, 4.0);
+    }
+
+    #[test]
+    fn bad_values_name_the_parameter() {
+        let cases: Vec<(&str, ParameterValue)> = vec![
+            ("mode", V::String("fast".into())),
+            ("step_hz", V::Double(100.0)),
+            ("dt", V::Double(0.01)),
+            ("speed_kt", V::Double(-1.0)),
+            ("speed_kt", V::Double(f64::NAN)),
+            ("scas", V::String("on".into())),
+            ("gearing.pedals", V::Double(-1.0)),
+            ("inflow", V::String("vortex".into())),
+            ("excitation.type", V::String("chirp".into())),
+            ("excitation.channel", V::String("throttle".into())),
+            ("excitation.amplitude", V::Double(1.0)),
+            ("excitation.start_s", V::Double(-1.0)),
+            ("excitation.frequency_hz", V::Double(0.0)),
+            ("max_input", V::Double(0.0)),
+            ("qos.output.depth", V::Integer(0)),
+            ("output_topic", V::String("bad topic".into())),
+            ("lockstep.kick_period_s", V::Double(-0.1)),
+        ];
+        for (name, value) in cases {
+            let e = with(&[(name, value.clone())]).unwrap_err();
+            assert_eq!(e.name, name, "{value:?}: {e}");
+        }
+        // A doublet of zero length is refused under the duration's name.
+        let e = with(&[
+            ("excitation.type", V::String("doublet".into())),
+            ("excitation.duration_s", V::Double(0.0)),
+        ])
+        .unwrap_err();
+        assert_eq!(e.name, "excitation.duration_s", "{e}");
+        let e = with(&[("gearing.yaw", V::Double(1.0))]).unwrap_err();
+        assert!(e.to_string().contains("unknown parameter"), "{e}");
+    }
+
+    #[test]
+    fn pitt_peters_is_refused_where_it_diverges() {
+        let pp = V::String("pitt_peters".into());
+        assert!(with(&[("inflow", pp.clone())]).is_ok());
+        let e = with(&[("inflow", pp), ("speed_kt", V::Double(100.0))]).unwrap_err();
+        assert_eq!(e.name, "inflow");
+        assert!(e.reason.contains("50 kt"), "{e}");
+    }
+}
