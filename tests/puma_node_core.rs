@@ -87,7 +87,7 @@ fn direct_heave(amplitude: f64, start_s: f64, steps: usize) -> Vec<f64> {
 
 #[test]
 fn core_reproduces_the_model_and_collective_up_heaves_up() {
-    let (amp, start, n) = (0.5f64.to_radians(), 0.05, 400);
+    let (amp, start, n) = (0.5f64.to_radians(), 0.25, 600);
     let mut core = VehicleCore::new(config(collective_step(amp, start))).unwrap();
     let mut heave = Vec::new();
     for k in 0..n {
@@ -107,7 +107,7 @@ fn core_reproduces_the_model_and_collective_up_heaves_up() {
     // trim mean; after it the mean heave is upward (collective up -> climb).
     let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
     let rev = 233; // one revolution at 27 rad/s is 232.7 ms
-    let before = mean(&heave[..50]);
+    let before = mean(&heave[..rev]);
     let after = mean(&heave[n - rev..]);
     assert!(
         after > 0.3,
@@ -252,19 +252,26 @@ fn leaving_the_envelope_stops_the_vehicle_for_good() {
     );
 }
 
+fn refused(c: CoreConfig) -> String {
+    match VehicleCore::new(c) {
+        Ok(_) => panic!("settings accepted"),
+        Err(e) => e,
+    }
+}
+
 #[test]
 fn unusable_settings_are_refused() {
     let mut c = config(Excitation::default());
     c.dt = 5e-3;
-    assert!(VehicleCore::new(c).unwrap_err().contains("2 ms"));
+    assert!(refused(c).contains("2 ms"));
     let mut c = config(Excitation::default());
     c.max_input = f64::NAN;
-    assert!(VehicleCore::new(c).unwrap_err().contains("max_input"));
+    assert!(refused(c).contains("max_input"));
     let mut c = config(Excitation {
         kind: Kind::Sweep,
         duration_s: 0.0,
         ..Default::default()
     });
     c.dt = 1e-3;
-    assert!(VehicleCore::new(c).unwrap_err().contains("duration_s"));
+    assert!(refused(c).contains("duration_s"));
 }

@@ -32,15 +32,15 @@ AMP = 0.5 * np.pi / 180  # collective step excitation, rad
 PARAMS = {
     "mode": "lockstep", "dt": DT, "speed_kt": 0.0,
     "excitation.type": "step", "excitation.channel": "collective",
-    "excitation.amplitude": repr(AMP), "excitation.start_s": 0.2, "excitation.duration_s": 0.0,
+    "excitation.amplitude": repr(AMP), "excitation.start_s": 0.3, "excitation.duration_s": 0.0,
 }
 
 
 def pilot_input(k):
-    """The script's own collective: a 0.1 deg doublet from 0.6 s to 0.8 s."""
+    """The script's own collective: a 0.1 deg doublet from 0.9 s to 1.1 s."""
     t = k * DT
     a = 0.1 * np.pi / 180
-    return a if 0.6 <= t < 0.7 else (-a if 0.7 <= t < 0.8 else 0.0)
+    return a if 0.9 <= t < 1.0 else (-a if 1.0 <= t < 1.1 else 0.0)
 
 
 def check(cond, what, failures):
@@ -113,7 +113,7 @@ def main():
         check(err <= TOL, f"max |node - in-process simulation| over 6 channels = {err:.3e} "
               f"(<= {TOL:g}; peak |accel_z| {peak:.3f} m/s^2)", failures)
         rev = 233  # one rotor revolution, steps
-        k0 = int(0.2 / DT)
+        k0 = int(0.3 / DT)
         before = float(np.mean(y[k0 - rev:k0, 2]))
         after = float(np.mean(y[k0 + 100:k0 + 100 + rev, 2]))
         check(after > 0.3 and abs(before) < 0.1 * after,
