@@ -50,3 +50,61 @@ fn bad_speed_is_a_clear_error() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("speed"), "{err}");
 }
+
+#[test]
+fn simulate_prints_the_kick_and_one_row_per_step_and_names_bad_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let inputs = dir.path().join("u.csv");
+    std::fs::write(
+        &inputs,
+        "collective,cyclic_longitudinal,cyclic_lateral\n0.001,0,0\n0,0,0\n0,0.001,0\n",
+    )
+    .unwrap();
+    let out = Command::cargo_bin("biopilot")
+        .unwrap()
+        .args([
+            "puma",
+            "simulate",
+            "--steps",
+            "3",
+            "-p",
+            "dt:=0.0005",
+            "--inputs",
+        ])
+        .arg(&inputs)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|f| f.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 4, "{text}");
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), 8);
+        assert_eq!(r[0], k as f64);
+        assert!((r[1] - k as f64 * 0.0005).abs() < 1e-15);
+        assert!(r[2..].iter().all(|v| v.is_finite()));
+    }
+    for (args, needle) in [
+        (vec!["-p", "excitation.type:=chirp"], "excitation.type"),
+        (vec!["-p", "dt:=0.01"], "parameter dt"),
+        (vec!["-p", "nonsense:=1"], "unknown parameter"),
+    ] {
+        let out = Command::cargo_bin("biopilot")
+            .unwrap()
+            .args(["puma", "simulate", "--steps", "1"])
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
