@@ -18,7 +18,7 @@ pub struct SimulateArgs {
     /// Vehicle steps (one per inceptor sample)
     #[arg(long)]
     pub steps: usize,
-    /// puma_node parameter, NAME:=VALUE (repeatable), e.g. -p excitation.type:=step
+    /// puma_node parameter, NAME:=VALUE (repeatable), e.g. -p excitation.type:=step; mode defaults to lockstep (step = dt)
     #[arg(short = 'p', long = "param", value_name = "NAME:=VALUE")]
     pub params: Vec<String>,
     /// ROS 2 parameter file with a /**/puma (or /biopilot/puma) section
@@ -60,7 +60,11 @@ fn read_inputs(path: &PathBuf, steps: usize) -> Result<Vec<[f64; 3]>> {
 }
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
-    let mut overrides = Vec::new();
+    // Lockstep semantics, so `dt` is the step (a later -p mode:=wall makes it 1/step_hz).
+    let mut overrides = vec![(
+        "mode".to_string(),
+        ros2_client::ParameterValue::String("lockstep".into()),
+    )];
     for kv in &a.params {
         let (k, v) = kv
             .split_once(":=")
