@@ -45,5 +45,48 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// One `puma_node` step (`VehicleCore::step`: RK4 plus the evaluation of the
+/// published seat accelerations, 5 derivative evaluations) at 1 ms, with an
+/// inceptor sample accepted every step as in lockstep.
+fn node_core(c: &mut Criterion) {
+    use biopilot::vehicle_node::core::{CoreConfig, InceptorSample, VehicleCore};
+    use biopilot::vehicle_node::excitation::Excitation;
+    let cfg = CoreConfig {
+        speed_kt: 0.0,
+        params: Params::default(),
+        dt: 1e-3,
+        max_input: 0.5,
+        input_timeout_s: 0.1,
+        input_decay_tau_s: 0.05,
+        excitation: Excitation::default(),
+    };
+    let fresh = || VehicleCore::new(cfg.clone()).expect("core");
+    c.bench_function("puma_node_core_step_1ms", |b| {
+        // Timed in chunks of at most 2 s of flight; the restart near trim
+        // (the hover drifts) happens outside the timed region.
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            let mut left = iters;
+            while left > 0 {
+                let n = left.min(2000);
+                let mut core = fresh();
+                let t0 = std::time::Instant::now();
+                for k in 0..n {
+                    let s = InceptorSample {
+                        stamp_ns: k as i64 + 1,
+                        values: [0.0; 3],
+                        received_mono_ns: 0,
+                    };
+                    let _ = core.accept(&s);
+                    black_box(core.step(false));
+                }
+                total += t0.elapsed();
+                left -= n;
+            }
+            total
+        })
+    });
+}
+
+criterion_group!(benches, bench, node_core);
 criterion_main!(benches);
