@@ -61,27 +61,27 @@ fn node_core(c: &mut Criterion) {
         excitation: Excitation::default(),
     };
     let fresh = || VehicleCore::new(cfg.clone()).expect("core");
+    let mut core = fresh();
+    let mut stamp = 0i64;
     c.bench_function("puma_node_core_step_1ms", |b| {
-        // Timed in chunks of at most 2 s of flight; the restart near trim
-        // (the hover drifts) happens outside the timed region.
+        // One core flies on; it is replaced near trim (outside the timed
+        // region) after 20 s, before the unstable hover drifts far.
         b.iter_custom(|iters| {
             let mut total = std::time::Duration::ZERO;
-            let mut left = iters;
-            while left > 0 {
-                let n = left.min(2000);
-                let mut core = fresh();
-                let t0 = std::time::Instant::now();
-                for k in 0..n {
-                    let s = InceptorSample {
-                        stamp_ns: k as i64 + 1,
-                        values: [0.0; 3],
-                        received_mono_ns: 0,
-                    };
-                    let _ = core.accept(&s);
-                    black_box(core.step(false));
+            for _ in 0..iters {
+                if core.time() > 20.0 {
+                    core = fresh();
                 }
+                stamp += 1;
+                let s = InceptorSample {
+                    stamp_ns: stamp,
+                    values: [0.0; 3],
+                    received_mono_ns: 0,
+                };
+                let t0 = std::time::Instant::now();
+                let _ = core.accept(&s);
+                black_box(core.step(false));
                 total += t0.elapsed();
-                left -= n;
             }
             total
         })
