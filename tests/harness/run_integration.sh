@@ -73,6 +73,7 @@ run lockstep     "$PY" $H/it_lockstep.py
 run puma-type-names "$PY" $H/it_puma_type_names.py
 run puma-lockstep   "$PY" $H/it_puma_lockstep.py
 run puma-bad-input  "$PY" $H/it_puma_bad_input.py
+run pilot-puma-loop "$PY" $H/it_pilot_puma_loop.py
 
 echo "pilot_node/puma_node integration: $passed passed, $failed failed${failed_names:+ (${failed_names[*]})}"
 echo "$passed passed, $failed failed"
