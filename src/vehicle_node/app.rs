@@ -445,3 +445,26 @@ async fn run_async(s: Setup) -> Result<(), String> {
     node.stop_spinner();
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::node::params::merge_specs;
+
+    #[test]
+    fn declared_parameters_are_the_table_with_the_validated_values() {
+        let values = merge_specs(SPECS, &[], &[]).unwrap();
+        let p = params::validate(&values).unwrap();
+        let declared = param_values(&p);
+        let names: Vec<&str> = declared.iter().map(|(n, _)| *n).collect();
+        let table: Vec<&str> = SPECS.iter().map(|s| s.name).collect();
+        assert_eq!(names, table);
+        // Declaring the defaults back gives the same parameters (round trip).
+        let again: Vec<(String, ParameterValue)> = declared
+            .into_iter()
+            .map(|(n, v)| (n.to_string(), v))
+            .collect();
+        let q = params::validate(&merge_specs(SPECS, &[], &again).unwrap()).unwrap();
+        assert_eq!(format!("{p:?}"), format!("{q:?}"));
+    }
+}
