@@ -264,6 +264,8 @@ pub fn values_from_args(
     merge_specs(specs, &files, &args.params).map_err(|e| e.to_string())
 }
 
+/// The value of a declared parameter (`merge_specs` fills every declared name;
+/// an undeclared `name` is a programming error and panics).
 pub fn get<'a>(v: &'a BTreeMap<String, ParameterValue>, name: &str) -> &'a ParameterValue {
     v.get(name).expect("merge() fills every declared parameter")
 }
