@@ -45,5 +45,48 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// One `puma_node` step (`VehicleCore::step`: RK4 plus the evaluation of the
+/// published seat accelerations, 5 derivative evaluations) at 1 ms, with an
+/// inceptor sample accepted every step as in lockstep.
+fn node_core(c: &mut Criterion) {
+    use biopilot::vehicle_node::core::{CoreConfig, InceptorSample, VehicleCore};
+    use biopilot::vehicle_node::excitation::Excitation;
+    let cfg = CoreConfig {
+        speed_kt: 0.0,
+        params: Params::default(),
+        dt: 1e-3,
+        max_input: 0.5,
+        input_timeout_s: 0.1,
+        input_decay_tau_s: 0.05,
+        excitation: Excitation::default(),
+    };
+    let fresh = || VehicleCore::new(cfg.clone()).expect("core");
+    let mut core = fresh();
+    let mut stamp = 0i64;
+    c.bench_function("puma_node_core_step_1ms", |b| {
+        // One core flies on; it is replaced near trim (outside the timed
+        // region) after 20 s, before the unstable hover drifts far.
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            for _ in 0..iters {
+                if core.time() > 20.0 {
+                    core = fresh();
+                }
+                stamp += 1;
+                let s = InceptorSample {
+                    stamp_ns: stamp,
+                    values: [0.0; 3],
+                    received_mono_ns: 0,
+                };
+                let t0 = std::time::Instant::now();
+                let _ = core.accept(&s);
+                black_box(core.step(false));
+                total += t0.elapsed();
+            }
+            total
+        })
+    });
+}
+
+criterion_group!(benches, bench, node_core);
 criterion_main!(benches);
