@@ -39,6 +39,8 @@ fn defaults_run_the_embedded_model_in_wall_mode() {
     let lines = describe(&s).join("\n");
     // The full-pilot default drives all three inceptors.
     assert!(!lines.contains("not a model output"), "{lines}");
+    // The embedded model's eigenbasis is well conditioned: the O(n) kernel.
+    assert!(lines.contains("step kernel: modal"), "{lines}");
 }
 
 #[test]

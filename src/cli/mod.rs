@@ -14,6 +14,7 @@ mod frf;
 mod model_info;
 mod output;
 mod puma;
+mod puma_simulate;
 mod reduce;
 mod subject;
 mod sweep;
