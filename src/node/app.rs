@@ -11,6 +11,7 @@ use tokio::sync::watch;
 
 use super::diagnostics::Diagnostics;
 use super::io::{input_task, OutputTask};
+use super::lockstep_io::lockstep_task;
 use super::messages::{AccelStamped, DiagnosticArray, InceptorDeflection, RosType};
 use super::params::{self, Mode, NodeParams};
 use super::ros_args::{self, resolve_topic, RosArgs};
@@ -358,16 +359,30 @@ async fn run_async(s: Setup) -> Result<(), String> {
     );
     let period_ns = (p.step_s() * 1e9).round() as u64;
     let (mode, rt_prio, cpu) = (p.mode, p.rt_priority, p.step_cpu);
-    let stop_step = stop.clone();
-    let step_thread = std::thread::Builder::new()
-        .name("pilot-step".into())
-        .spawn(move || {
-            for note in configure_thread(rt_prio, cpu) {
-                note!("pilot_node: {note}");
+    // Wall: the dedicated step thread with absolute deadlines. Lockstep: no
+    // deadline to protect, so the step runs inline on the I/O task
+    // (lockstep_io; docs/pilot_node.md "Threads").
+    let (step_thread, lockstep_step) = match mode {
+        Mode::Wall => {
+            let stop_step = stop.clone();
+            let handle = std::thread::Builder::new()
+                .name("pilot-step".into())
+                .spawn(move || {
+                    for note in configure_thread(rt_prio, cpu) {
+                        note!("pilot_node: {note}");
+                    }
+                    step_loop.run_wall(period_ns, stop_step)
+                })
+                .map_err(|e| format!("cannot start the step thread: {e}"))?;
+            (Some(handle), None)
+        }
+        Mode::Lockstep => {
+            if rt_prio > 0 || cpu >= 0 {
+                note!("pilot_node: rt_priority and step_cpu apply to wall mode only (lockstep steps on the I/O thread)");
             }
-            step_loop.run(mode, period_ns, stop_step)
-        })
-        .map_err(|e| format!("cannot start the step thread: {e}"))?;
+            (None, Some(step_loop))
+        }
+    };
 
     let (stop_tx, stop_rx) = watch::channel(false);
     let diag = Diagnostics::new(
@@ -389,14 +404,16 @@ async fn run_async(s: Setup) -> Result<(), String> {
         frame_id: s.model.name.clone(),
         sim_stamps: p.use_sim_time && p.mode == Mode::Wall,
     };
-    let input = input_task(
-        &sub,
-        in_prod,
-        stats.clone(),
-        step_thread.thread().clone(),
-        p.mode,
-        stop_rx.clone(),
-    );
+    let work = async {
+        match lockstep_step {
+            Some(step) => lockstep_task(&sub, in_prod, step, output, stop_rx.clone()).await,
+            None => {
+                let input = input_task(&sub, in_prod, stats.clone(), stop_rx.clone());
+                let (_, r) = tokio::join!(input, output.run(stop_rx.clone()));
+                r
+            }
+        }
+    };
     let signals = async {
         use tokio::signal::unix::{signal, SignalKind};
         let (mut int, mut term) = match (
@@ -412,15 +429,16 @@ async fn run_async(s: Setup) -> Result<(), String> {
         }
     };
     note!("pilot_node: running (Ctrl-C to stop)");
-    let out_rx = stop_rx.clone();
-    let (_, (diag, snap), why) = tokio::join!(input, output.run(out_rx), async {
+    let ((diag, snap), why) = tokio::join!(work, async {
         let why = signals.await;
         let _ = stop_tx.send(true);
         why
     });
     stop.store(true, Relaxed);
-    step_thread.thread().unpark();
-    let _ = step_thread.join();
+    if let Some(t) = step_thread {
+        t.thread().unpark();
+        let _ = t.join();
+    }
     note!("pilot_node: {why}, stopped. {}", diag.summary(&snap));
     node.stop_spinner();
     Ok(())

@@ -1,6 +1,7 @@
-//! DDS I/O on tokio: the input task hands samples to the step thread, the
-//! output task publishes the step records and the diagnostics. Nothing here
-//! runs on the step thread.
+//! DDS I/O on tokio (wall mode): the input task hands samples to the step
+//! thread, the output task publishes the step records and the diagnostics.
+//! Nothing here runs on the step thread. Lockstep reuses both halves without
+//! a step thread: see `lockstep_io`.
 use std::sync::atomic::Ordering::Relaxed;
 use std::sync::Arc;
 use std::time::Duration;
@@ -13,48 +14,61 @@ use tokio::sync::watch;
 
 use super::diagnostics::{Diagnostics, Snapshot};
 use super::messages::{AccelStamped, DiagnosticArray, Header, InceptorDeflection, Time};
-use super::params::Mode;
 use super::step::Sample;
 use super::step_loop::{EventFd, SharedStats, StepRecord};
 use super::timing;
 
-/// Receives AccelStamped and pushes samples into the input ring. In lockstep
-/// the step thread is unparked after each push.
+/// Input-side counters of the DDS task (mirrored into [`SharedStats`]).
+#[derive(Debug, Default)]
+pub struct InputCounters {
+    dropped: u64,
+    decode_errors: u64,
+}
+
+/// Turns one received message into a [`Sample`] (stamped with its arrival
+/// time) and pushes it into the input ring; a full ring or a message that
+/// failed to deserialize is counted. The same code feeds the step thread
+/// (wall) and the inline lockstep step, so acceptance is identical.
+pub fn hand_over<I, E>(
+    item: Result<(AccelStamped, I), E>,
+    ring: &mut Producer<Sample>,
+    stats: &SharedStats,
+    counters: &mut InputCounters,
+) {
+    match item {
+        Ok((msg, _info)) => {
+            let s = Sample {
+                stamp_ns: msg.header.stamp.to_nanos(),
+                values: msg.channels(),
+                received_mono_ns: timing::monotonic_ns(),
+            };
+            if ring.push(s).is_err() {
+                counters.dropped += 1;
+                stats.input_dropped.store(counters.dropped, Relaxed);
+            }
+        }
+        Err(_) => {
+            counters.decode_errors += 1;
+            stats.decode_errors.store(counters.decode_errors, Relaxed);
+        }
+    }
+}
+
+/// Wall mode: receives AccelStamped and pushes samples into the input ring
+/// for the step thread, which takes them at its next deadline.
 pub async fn input_task(
     sub: &Subscription<AccelStamped>,
     mut ring: Producer<Sample>,
     stats: Arc<SharedStats>,
-    step_thread: std::thread::Thread,
-    mode: Mode,
     mut stop: watch::Receiver<bool>,
 ) {
     let mut stream = std::pin::pin!(sub.async_stream());
-    let mut dropped = 0u64;
-    let mut decode_errors = 0u64;
+    let mut counters = InputCounters::default();
     loop {
         tokio::select! {
             item = stream.next() => {
                 let Some(item) = item else { return };
-                match item {
-                    Ok((msg, _info)) => {
-                        let s = Sample {
-                            stamp_ns: msg.header.stamp.to_nanos(),
-                            values: msg.channels(),
-                            received_mono_ns: timing::monotonic_ns(),
-                        };
-                        if ring.push(s).is_err() {
-                            dropped += 1;
-                            stats.input_dropped.store(dropped, Relaxed);
-                        }
-                        if mode == Mode::Lockstep {
-                            step_thread.unpark();
-                        }
-                    }
-                    Err(_) => {
-                        decode_errors += 1;
-                        stats.decode_errors.store(decode_errors, Relaxed);
-                    }
-                }
+                hand_over(item, &mut ring, &stats, &mut counters);
             }
             _ = stop.changed() => return,
         }
@@ -77,7 +91,53 @@ pub struct OutputTask<'a> {
 }
 
 impl OutputTask<'_> {
-    /// Runs until `stop` changes; returns the diagnostics for the summary.
+    /// The diagnostics timer, its immediate first tick consumed.
+    pub async fn diagnostics_interval(&self) -> tokio::time::Interval {
+        let mut tick = tokio::time::interval(self.period);
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        tick.tick().await;
+        tick
+    }
+
+    /// Publishes every queued step record, in order.
+    pub async fn publish_records(&mut self, publish_errors: &mut u64) {
+        while let Ok(rec) = self.ring.pop() {
+            self.diag.record_step(&rec);
+            let stamp = if self.sim_stamps {
+                Time::from_nanos(self.node.time_now().to_nanos())
+            } else {
+                Time::from_nanos(rec.stamp_ns)
+            };
+            let msg = InceptorDeflection {
+                header: Header {
+                    stamp,
+                    frame_id: self.frame_id.clone(),
+                },
+                collective: rec.inceptors[0],
+                cyclic_longitudinal: rec.inceptors[1],
+                cyclic_lateral: rec.inceptors[2],
+                input_stamp: Time::from_nanos(rec.input_stamp_ns),
+                step: rec.step,
+            };
+            if self.inceptors.async_publish(msg).await.is_err() {
+                *publish_errors += 1;
+            }
+            self.diag.record_publish(&rec, timing::monotonic_ns());
+        }
+    }
+
+    /// Publishes one DiagnosticArray from the current counters.
+    pub async fn publish_diagnostics(&mut self, publish_errors: &mut u64) {
+        let snap = Snapshot::read(&self.stats, *publish_errors);
+        let stamp = Time::from_nanos(self.node.time_now().to_nanos());
+        let arr = self.diag.status(snap, stamp);
+        if self.diagnostics.async_publish(arr).await.is_err() {
+            *publish_errors += 1;
+        }
+    }
+
+    /// Wall mode: runs until `stop` changes, woken by the step thread's
+    /// eventfd; returns the diagnostics for the summary.
     pub async fn run(mut self, mut stop: watch::Receiver<bool>) -> (Diagnostics, Snapshot) {
         let fd = match self.wake.try_clone() {
             Ok(fd) => fd,
@@ -95,9 +155,7 @@ impl OutputTask<'_> {
                 return (self.diag, Snapshot::default());
             }
         };
-        let mut tick = tokio::time::interval(self.period);
-        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
-        tick.tick().await;
+        let mut tick = self.diagnostics_interval().await;
         let mut publish_errors = 0u64;
         loop {
             tokio::select! {
@@ -105,35 +163,9 @@ impl OutputTask<'_> {
                     let Ok(mut guard) = guard else { break };
                     guard.get_inner().drain();
                     guard.clear_ready();
-                    while let Ok(rec) = self.ring.pop() {
-                        self.diag.record_step(&rec);
-                        let stamp = if self.sim_stamps {
-                            Time::from_nanos(self.node.time_now().to_nanos())
-                        } else {
-                            Time::from_nanos(rec.stamp_ns)
-                        };
-                        let msg = InceptorDeflection {
-                            header: Header { stamp, frame_id: self.frame_id.clone() },
-                            collective: rec.inceptors[0],
-                            cyclic_longitudinal: rec.inceptors[1],
-                            cyclic_lateral: rec.inceptors[2],
-                            input_stamp: Time::from_nanos(rec.input_stamp_ns),
-                            step: rec.step,
-                        };
-                        if self.inceptors.async_publish(msg).await.is_err() {
-                            publish_errors += 1;
-                        }
-                        self.diag.record_publish(&rec, timing::monotonic_ns());
-                    }
+                    self.publish_records(&mut publish_errors).await;
                 }
-                _ = tick.tick() => {
-                    let snap = Snapshot::read(&self.stats, publish_errors);
-                    let stamp = Time::from_nanos(self.node.time_now().to_nanos());
-                    let arr = self.diag.status(snap, stamp);
-                    if self.diagnostics.async_publish(arr).await.is_err() {
-                        publish_errors += 1;
-                    }
-                }
+                _ = tick.tick() => self.publish_diagnostics(&mut publish_errors).await,
                 _ = stop.changed() => break,
             }
         }

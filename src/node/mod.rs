@@ -20,6 +20,7 @@ pub mod default_model;
 pub mod diagnostics;
 pub mod discretize_model;
 pub mod io;
+pub mod lockstep_io;
 pub mod messages;
 pub mod modal_form;
 pub mod params;

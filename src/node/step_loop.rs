@@ -1,6 +1,7 @@
-//! The step thread: drains the input ring into [`PilotCore`], steps it, and
-//! pushes one [`StepRecord`] per step into the output ring for the DDS
-//! publisher task, which it wakes through an eventfd.
+//! The step: drains the input ring into [`PilotCore`], steps it, and pushes
+//! one [`StepRecord`] per step into the output ring for the DDS publisher
+//! task, which it wakes through an eventfd. In wall mode this runs on the
+//! dedicated step thread; in lockstep, inline on the I/O task (`lockstep_io`).
 //!
 //! Everything here after start-up is wait-free and allocation-free: rtrb
 //! push/pop, relaxed atomic stores, one `write(2)` on the eventfd. Publishing
@@ -8,11 +9,9 @@
 //! tokio side.
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering::Relaxed};
 use std::sync::Arc;
-use std::time::Duration;
 
 use rtrb::{Consumer, Producer};
 
-use super::params::Mode;
 use super::step::{Counters, PilotCore, Sample};
 use super::timing::{self, Schedule};
 
@@ -36,7 +35,7 @@ pub struct StepRecord {
     pub timed_out: bool,
 }
 
-/// Counters shared with the I/O side. Only the step thread writes the core's
+/// Counters shared with the I/O side. Only the step (thread) writes the core's
 /// copies; the DDS tasks write their own (`input_dropped`, `decode_errors`).
 #[derive(Debug, Default)]
 pub struct SharedStats {
@@ -121,6 +120,7 @@ pub struct StepLoop {
     pub input: Consumer<Sample>,
     pub output: Producer<StepRecord>,
     pub stats: Arc<SharedStats>,
+    /// Signalled after each step; only the wall publisher polls it.
     pub wake_publisher: EventFd,
     overruns: u64,
     output_dropped: u64,
@@ -216,28 +216,17 @@ impl StepLoop {
         }
     }
 
-    /// Runs until `stop` is set.
-    pub fn run(mut self, mode: Mode, period_ns: u64, stop: Arc<AtomicBool>) {
-        match mode {
-            Mode::Wall => {
-                let mut sched = Schedule::new(timing::monotonic_ns(), period_ns);
-                while !stop.load(Relaxed) {
-                    let deadline = sched.next_deadline();
-                    timing::sleep_until(deadline);
-                    let wake = timing::monotonic_ns();
-                    self.wall_iteration(deadline, wake, timing::realtime_ns());
-                    let missed = sched.advance(timing::monotonic_ns());
-                    self.count_overruns(missed);
-                }
-            }
-            Mode::Lockstep => {
-                while !stop.load(Relaxed) {
-                    if self.lockstep_iteration() == 0 {
-                        // The DDS task unparks us after each push.
-                        std::thread::park_timeout(Duration::from_millis(20));
-                    }
-                }
-            }
+    /// The wall loop, until `stop` is set. (Lockstep has no step thread:
+    /// `lockstep_io` calls [`Self::lockstep_iteration`] on the I/O task.)
+    pub fn run_wall(mut self, period_ns: u64, stop: Arc<AtomicBool>) {
+        let mut sched = Schedule::new(timing::monotonic_ns(), period_ns);
+        while !stop.load(Relaxed) {
+            let deadline = sched.next_deadline();
+            timing::sleep_until(deadline);
+            let wake = timing::monotonic_ns();
+            self.wall_iteration(deadline, wake, timing::realtime_ns());
+            let missed = sched.advance(timing::monotonic_ns());
+            self.count_overruns(missed);
         }
     }
 }
