@@ -1,4 +1,5 @@
-//! Proves the step thread's work allocates nothing: the embedded model and a
+//! Proves the step allocates nothing (wall: on the step thread; lockstep: inline
+//! on the I/O task, lockstep_io.rs): the embedded model and a
 //! 64-state, 6-input, 3-output model, wall and lockstep iterations, including
 //! the ring transfers and the eventfd wake-up, all run under assert_no_alloc.
 //! One test function, because the violation counter is process-global.
