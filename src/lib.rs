@@ -1,5 +1,6 @@
 //! biopilot: biodynamic pilot models and real-time ROS 2 nodes for
 //! rotorcraft-pilot coupling studies. See ARCHITECTURE.md for the map.
+pub mod closed_loop;
 pub mod lti;
 pub mod model_file;
 pub mod node;

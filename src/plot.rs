@@ -122,6 +122,56 @@ pub fn time_plot(
     save(path, format, &fig)
 }
 
+/// Stacked panels sharing one x axis (linear), each with one curve per label: e.g. the
+/// time histories of several runs, or a root locus against gearing. `panels` holds, per
+/// panel, its y description and one value vector per label.
+pub fn panels_plot(
+    path: &Path,
+    title: &str,
+    x_desc: &str,
+    x: &[f64],
+    labels: &[String],
+    panels: &[(String, Vec<Vec<f64>>)],
+) -> Result<()> {
+    let format = Format::of(path)?;
+    check_axis(x_desc, x, false)?;
+    if panels.is_empty() || labels.is_empty() {
+        bail!("plot '{title}': no panels or no curves to draw");
+    }
+    let mut out = Vec::with_capacity(panels.len());
+    for (desc, series) in panels {
+        if series.len() != labels.len() {
+            bail!(
+                "plot '{title}', panel '{desc}': {} curves for {} labels",
+                series.len(),
+                labels.len()
+            );
+        }
+        let mut lines = Vec::with_capacity(series.len());
+        for (l, v) in labels.iter().zip(series) {
+            check_series(l, desc, v, x.len())?;
+            lines.push(segments(x, v));
+        }
+        out.push(Panel {
+            y_desc: desc,
+            lines,
+            y_ticks: None,
+        });
+    }
+    let label_refs: Vec<&str> = labels.iter().map(|s| s.as_str()).collect();
+    let height = 120 + 260 * out.len() as u32;
+    let fig = Figure {
+        title,
+        labels: &label_refs,
+        x_desc,
+        x,
+        log_x: false,
+        panels: out,
+        height,
+    };
+    save(path, format, &fig)
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Format {
     Svg,

@@ -145,6 +145,20 @@ fn inceptor_deflection_matches_msg() {
 }
 
 #[test]
+fn pao_margin_matches_msg() {
+    check(&PaoMargin {
+        header: header(),
+        axis: vec!["collective".into(), "cyclic".into()],
+        method: vec!["model".into(), "online".into()],
+        gain_margin: vec![1.75, 3.5],
+        critical_freq_hz: vec![3.25, 2.5],
+        phase_margin_deg: vec![42.0, -7.5],
+        confidence: vec![1.0, 0.875],
+        level: DiagnosticStatus::WARN,
+    });
+}
+
+#[test]
 fn accel_stamped_matches_msg() {
     check(&AccelStamped {
         header: Header {

@@ -8,6 +8,7 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/InceptorDeflection.msg"
+  "msg/PaoMargin.msg"
   DEPENDENCIES builtin_interfaces std_msgs
 )
 

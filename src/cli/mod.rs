@@ -6,13 +6,17 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 mod arm;
 mod bdft;
+mod bounce;
 mod discretize;
 pub mod freq_spec;
 mod frf;
+mod margin;
 mod model_info;
 mod output;
+mod pilot_select;
 mod puma;
 mod reduce;
+mod sim;
 mod torso;
 
 #[derive(Parser, Debug)]
@@ -53,6 +57,12 @@ pub enum Command {
     /// SA330 Puma vehicle model: trim and linearization
     #[command(subcommand)]
     Puma(puma::PumaCommand),
+    /// Coupled pilot-vehicle simulation (nonlinear Puma, 1 ms), CSV time histories
+    Sim(sim::SimArgs),
+    /// Collective bounce: critical gearing, root locus, time confirmation
+    Bounce(bounce::BounceArgs),
+    /// PAO margins of the pilot-vehicle loop per axis (and MIMO cyclic)
+    Margin(margin::MarginArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -93,5 +103,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bdft(args) => bdft::run(&args),
         Command::Arm(cmd) => arm::run(&cmd),
         Command::Puma(cmd) => puma::run(&cmd),
+        Command::Sim(args) => sim::run(&args),
+        Command::Bounce(args) => bounce::run(&args),
+        Command::Margin(args) => margin::run(&args),
     }
 }

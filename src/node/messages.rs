@@ -80,6 +80,19 @@ pub struct InceptorDeflection {
     pub step: u64,
 }
 
+/// `biopilot_msgs/msg/PaoMargin`: live PAO margins, one entry per (axis, method).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PaoMargin {
+    pub header: Header,
+    pub axis: Vec<String>,
+    pub method: Vec<String>,
+    pub gain_margin: Vec<f64>,
+    pub critical_freq_hz: Vec<f64>,
+    pub phase_margin_deg: Vec<f64>,
+    pub confidence: Vec<f64>,
+    pub level: u8,
+}
+
 /// `diagnostic_msgs/msg/KeyValue`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct KeyValue {
@@ -141,6 +154,7 @@ ros_type!(Vector3, "geometry_msgs", "Vector3");
 ros_type!(Accel, "geometry_msgs", "Accel");
 ros_type!(AccelStamped, "geometry_msgs", "AccelStamped");
 ros_type!(InceptorDeflection, "biopilot_msgs", "InceptorDeflection");
+ros_type!(PaoMargin, "biopilot_msgs", "PaoMargin");
 ros_type!(KeyValue, "diagnostic_msgs", "KeyValue");
 ros_type!(DiagnosticStatus, "diagnostic_msgs", "DiagnosticStatus");
 ros_type!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray");

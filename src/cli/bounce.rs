@@ -1,0 +1,174 @@
+//! `biopilot bounce`: collective bounce of the coupled pilot-vehicle loop (paper section 3.3):
+//! critical collective gearing and frequency, the bounce mode against gearing (root locus),
+//! and optionally its confirmation by the nonlinear coupled simulation.
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use biopilot::closed_loop::{
+    self, axis_margin, track_mode, LoopSettings, Scenario, TrimmedVehicle,
+};
+use biopilot::plot::panels_plot;
+use biopilot::vehicle::Params;
+use clap::Args;
+use serde_json::json;
+
+use super::output::{num, print_json};
+use super::pilot_select::{parse_gearings, pilot_model, vehicle_model, PilotArgs};
+
+/// Band of biodynamic coupling searched for the critical crossover, Hz (below it are the
+/// hover flight-mechanics modes, above it the rotor/airframe structure the pilot cannot
+/// follow).
+pub const BAND_HZ: (f64, f64) = (1.0, 20.0);
+
+#[derive(Args, Debug)]
+pub struct BounceArgs {
+    /// Collective gearings (relative to nominal): START:STOP:N or a comma-separated list
+    #[arg(long, default_value = "0:3:13")]
+    pub gearing: String,
+    #[command(flatten)]
+    pub pilot: PilotArgs,
+    /// Vehicle linearization (biopilot-lti/1); default: the embedded Puma hover model
+    #[arg(long)]
+    pub vehicle: Option<PathBuf>,
+    /// Confirm in time with the nonlinear coupled simulation at these multiples of the
+    /// critical gearing (e.g. 0.8,1.2); trims the Puma first (a few seconds)
+    #[arg(long, value_delimiter = ',')]
+    pub confirm: Vec<f64>,
+    /// Duration of each confirmation run, s
+    #[arg(long, default_value_t = 6.0)]
+    pub duration: f64,
+    /// Write the root locus (frequency and damping against gearing) as .svg or .png
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Envelope growth of accel_z: ln(peak of the last second / peak of the second after the
+/// pulse) per second (> 0 grows, < 0 decays); and the peak |theta_collective| and saturation.
+fn envelope(h: &closed_loop::TimeHistory) -> (f64, f64, f64, bool) {
+    let peak = |t0: f64, t1: f64| {
+        h.samples
+            .iter()
+            .filter(|s| s.t >= t0 && s.t < t1)
+            .map(|s| s.y[2].abs())
+            .fold(0.0, f64::max)
+    };
+    let t_end = h.samples.last().map(|s| s.t).unwrap_or(0.0);
+    let (a, b) = (peak(0.7, 1.7), peak(t_end - 1.0, t_end + 1.0));
+    let span = (t_end - 1.0 - 0.7).max(1e-9);
+    let rate = if a > 0.0 && b > 0.0 {
+        (b / a).ln() / span
+    } else {
+        0.0
+    };
+    let th = h
+        .samples
+        .iter()
+        .map(|s| s.theta[0].abs())
+        .fold(0.0, f64::max);
+    let sat = h.samples.iter().any(|s| s.saturated);
+    (rate, b, th, sat)
+}
+
+pub fn run(a: &BounceArgs) -> Result<()> {
+    let gs = parse_gearings(&a.gearing)?;
+    let (pname, pilot) = pilot_model(&a.pilot)?;
+    let (vname, vehicle) = vehicle_model(&a.vehicle)?;
+    let mut g = [1.0; 4];
+    let m = axis_margin(&vehicle, &pilot, &g, "collective", BAND_HZ)
+        .context("collective loop margin")?;
+    let locus = match (m.critical_gearing, m.critical_freq_hz) {
+        (Some(gc), Some(fc)) => {
+            let step = (gc / 20.0).max(0.01);
+            track_mode(&vehicle, &pilot, &g, 0, (gc, fc), &gs, step)?
+        }
+        _ => Vec::new(),
+    };
+    let mut confirm = Vec::new();
+    if !a.confirm.is_empty() {
+        let gc = m
+            .critical_gearing
+            .context("no critical gearing: nothing to confirm in time")?;
+        let tv = TrimmedVehicle::new(Params::default(), 0.0)?;
+        let sc: Scenario = "bounce".parse()?;
+        for &f in &a.confirm {
+            g[0] = f * gc;
+            let st = LoopSettings {
+                gearing: g,
+                ..Default::default()
+            };
+            let h = closed_loop::run(&tv, &pilot, st, &sc, a.duration, 1)?;
+            let (rate, last_peak, th, sat) = envelope(&h);
+            confirm.push(json!({
+                "factor": f, "gearing": g[0], "growth_rate_per_s": rate,
+                "last_second_peak_accel_z": last_peak, "peak_theta_collective_rad": th,
+                "saturated": sat, "stopped": h.stopped,
+            }));
+        }
+    }
+    if let Some(p) = &a.plot {
+        if locus.len() >= 2 {
+            let x: Vec<f64> = locus.iter().map(|l| l.gearing).collect();
+            panels_plot(
+                p,
+                &format!("Collective bounce root locus ({pname})"),
+                "Collective gearing G / nominal",
+                &x,
+                &["bounce mode".to_string()],
+                &[
+                    (
+                        "Frequency [Hz]".into(),
+                        vec![locus.iter().map(|l| l.freq_hz).collect()],
+                    ),
+                    (
+                        "Damping ratio [-]".into(),
+                        vec![locus.iter().map(|l| l.damping).collect()],
+                    ),
+                ],
+            )?;
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    if a.json {
+        return print_json(&json!({
+            "pilot": pname, "vehicle": vname, "band_hz": [BAND_HZ.0, BAND_HZ.1],
+            "margin": m, "locus": locus, "confirm": confirm,
+        }));
+    }
+    println!("pilot   {pname}\nvehicle {vname}");
+    match (m.critical_gearing, m.critical_freq_hz) {
+        (Some(gc), Some(fc)) => println!(
+            "critical collective gearing {} x nominal at {} Hz (gain margin at nominal {})",
+            num(gc),
+            num(fc),
+            num(gc)
+        ),
+        _ => println!(
+            "no critical collective gearing in {}-{} Hz (the loop never reaches +1)",
+            BAND_HZ.0, BAND_HZ.1
+        ),
+    }
+    if let Some(pm) = m.phase_margin_deg {
+        println!("phase margin at nominal gearing {} deg", num(pm));
+    }
+    if !locus.is_empty() {
+        println!(
+            "{:>10} {:>12} {:>12} {:>12}",
+            "gearing", "freq [Hz]", "damping", "Re [1/s]"
+        );
+        for l in &locus {
+            println!(
+                "{:>10} {:>12} {:>12} {:>12}",
+                num(l.gearing),
+                num(l.freq_hz),
+                num(l.damping),
+                num(l.re)
+            );
+        }
+    }
+    for c in &confirm {
+        println!("time check: {c}");
+    }
+    Ok(())
+}

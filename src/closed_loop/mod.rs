@@ -1,0 +1,35 @@
+//! Closed pilot-vehicle loop (issue 8; paper sections 2.4-2.5 and 3.3): the pilot model
+//! (any `biopilot-lti/1` file: cockpit accelerations -> inceptor rotations) coupled with the
+//! SA330 Puma, in time (nonlinear vehicle, `sim`, `scenario`) and linearized (`linear`:
+//! closed loop, loop-at-a-time margins, root locus; `mimo`: characteristic loci of the
+//! cyclic pair). See docs/closed_loop.md.
+pub mod error;
+pub mod linear;
+pub mod mimo;
+pub mod pilot;
+pub mod scenario;
+pub mod sim;
+
+pub use error::{ClosedLoopError, Result};
+pub use linear::{
+    axis_loop, axis_margin, closed_loop, track_mode, AxisMargin, Gearing, LocusPoint,
+};
+pub use pilot::{DiscretePilot, VEHICLE_INPUTS, VEHICLE_OUTPUTS};
+pub use scenario::{run, to_csv, Scenario, TimeHistory};
+pub use sim::{ClosedLoop, LoopSettings, Sample, TrimmedVehicle, DEFAULT_TRAVEL};
+
+/// The embedded hover linearization of the Puma (`data/puma/puma_hover_lti.json`, gearing 1,
+/// SCAS on), used when no vehicle file is given.
+pub const DEFAULT_VEHICLE_JSON: &str = include_str!("../../data/puma/puma_hover_lti.json");
+pub const DEFAULT_VEHICLE_PATH: &str = "data/puma/puma_hover_lti.json";
+
+/// The default vehicle model, parsed.
+pub fn default_vehicle() -> Result<crate::model_file::ModelFile> {
+    crate::model_file::ModelFile::from_json_str(DEFAULT_VEHICLE_JSON, DEFAULT_VEHICLE_PATH)
+        .map_err(|e| ClosedLoopError::Model(e.to_string()))
+}
+
+/// The default pilot: the model `pilot_node` embeds (follows it when it is replaced).
+pub fn default_pilot() -> crate::model_file::ModelFile {
+    crate::node::default_model::load()
+}
