@@ -21,6 +21,8 @@ pub mod diagnostics;
 pub mod discretize_model;
 pub mod io;
 pub mod messages;
+pub mod pao_monitor;
+pub mod pao_tap;
 pub mod params;
 pub mod params_yaml;
 pub mod qos;

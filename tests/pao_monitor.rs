@@ -1,0 +1,158 @@
+//! The PAO monitor's two estimates against a loop with a closed-form margin: a vehicle
+//! V = (w0/(s+w0))^3 from collective to accel_z and a static pilot P = -g, so the loop
+//! L = P V reaches +1 at w = sqrt(3) w0 with margin 8/g (Routh). (a) from the model, (b) online
+//! from the node's signals in closed loop with a probing dither and an unknown disturbance.
+use biopilot::lti::{discretize, Discretization, Port, StateSpace, TimeDomain};
+use biopilot::node::messages::{DiagnosticStatus, Header};
+use biopilot::node::pao_monitor::{message, model_entries, Levels, OnlineEstimator};
+use biopilot::node::pao_tap::TapSample;
+use faer::Mat;
+
+const F_CRIT_HZ: f64 = 3.0;
+
+fn w0() -> f64 {
+    2.0 * std::f64::consts::PI * F_CRIT_HZ / 3f64.sqrt()
+}
+
+fn vehicle() -> StateSpace {
+    let w = w0();
+    // (s + w)^3 = s^3 + 3w s^2 + 3w^2 s + w^3, numerator w^3.
+    let a = Mat::from_fn(3, 3, |i, j| match (i, j) {
+        (0, 0) => -3.0 * w,
+        (0, 1) => -3.0 * w * w,
+        (0, 2) => -w * w * w,
+        (1, 0) | (2, 1) => 1.0,
+        _ => 0.0,
+    });
+    StateSpace::new(
+        a,
+        Mat::from_fn(3, 1, |i, _| if i == 0 { 1.0 } else { 0.0 }),
+        Mat::from_fn(1, 3, |_, j| if j == 2 { w * w * w } else { 0.0 }),
+        Mat::zeros(1, 1),
+        vec![Port::new("collective", "rad")],
+        vec![Port::new("accel_z", "m/s^2")],
+        TimeDomain::Continuous,
+    )
+    .unwrap()
+}
+
+fn pilot(g: f64) -> StateSpace {
+    StateSpace::gain(
+        Mat::from_fn(1, 1, |_, _| -g),
+        vec![Port::new("accel_z", "m/s^2")],
+        vec![Port::new("collective", "rad")],
+        TimeDomain::Continuous,
+    )
+    .unwrap()
+}
+
+/// Closed-loop samples as the node's tap records them: theta' = P a + r published, the
+/// vehicle driven by theta' + d (d: low-passed noise the node never sees).
+fn closed_loop_samples(g: f64, seconds: f64, dither: f64) -> Vec<TapSample> {
+    let dt = 1e-3;
+    let d = discretize(&vehicle(), dt, Discretization::Zoh).unwrap();
+    let (ad, bd, cd) = (d.a(), d.b(), d.c());
+    let mut x = [0.0; 3];
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut dist = 0.0;
+    let n = (seconds / dt) as usize;
+    let mut out = Vec::with_capacity(n);
+    let mut r = 0.0;
+    for k in 0..n {
+        let a = (0..3).map(|j| cd[(0, j)] * x[j]).sum::<f64>();
+        // Pseudo-random binary dither held for 8 steps: its power sits below ~60 Hz, in the
+        // band of biodynamic coupling, rather than spread up to Nyquist.
+        if k % 8 == 0 {
+            r = dither * rnd().signum();
+        }
+        // The disturbance (voluntary inputs, gusts) is unknown to the node: low-passed noise,
+        // 0.3 deg rms.
+        dist = 0.995 * dist + 5e-4 * rnd();
+        let theta = -g * a + r;
+        let u = theta + dist;
+        let xn: [f64; 3] = std::array::from_fn(|i| {
+            (0..3).map(|j| ad[(i, j)] * x[j]).sum::<f64>() + bd[(i, 0)] * u
+        });
+        x = xn;
+        out.push(TapSample {
+            accel: [0.0, 0.0, a, 0.0, 0.0, 0.0],
+            deflection: [theta, 0.0, 0.0],
+            dither: [r, 0.0, 0.0],
+        });
+    }
+    out
+}
+
+#[test]
+fn model_margin_is_eight_over_the_pilot_gain() {
+    for g in [2.0, 4.0, 6.0] {
+        let e = model_entries(&vehicle(), &pilot(g), &[1.0; 4], (1.0, 20.0)).unwrap();
+        assert_eq!(e.len(), 1);
+        let m = e[0].gain_margin.unwrap();
+        assert!((m - 8.0 / g).abs() < 1e-6, "g {g}: {m}");
+        assert!((e[0].critical_freq_hz.unwrap() - F_CRIT_HZ).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn online_margin_tracks_the_model_within_fifteen_percent() {
+    let est = OnlineEstimator {
+        channel: 0,
+        dt: 1e-3,
+        segment: 4096,
+        band_hz: (1.0, 20.0),
+        min_coherence: 0.3,
+    };
+    for g in [2.0, 4.0, 6.0] {
+        let s = closed_loop_samples(g, 60.0, 0.004);
+        let e = est.estimate(&s, "collective").unwrap();
+        let m = e.gain_margin.expect("a crossing in the band");
+        let truth = 8.0 / g;
+        eprintln!(
+            "g {g}: online {m:.3} at {:.3} Hz (confidence {:.2}), model {truth:.3}",
+            e.critical_freq_hz.unwrap(),
+            e.confidence
+        );
+        assert!((m - truth).abs() / truth < 0.15, "g {g}: {m} vs {truth}");
+        assert!((e.critical_freq_hz.unwrap() - F_CRIT_HZ).abs() < 0.3);
+    }
+}
+
+#[test]
+fn without_dither_there_is_nothing_to_estimate_from() {
+    // theta = P a exactly: no instrument, the estimator must not invent a margin.
+    let est = OnlineEstimator {
+        channel: 0,
+        dt: 1e-3,
+        segment: 4096,
+        band_hz: (1.0, 20.0),
+        min_coherence: 0.3,
+    };
+    let s = closed_loop_samples(4.0, 20.0, 0.0);
+    let e = est.estimate(&s, "collective").unwrap();
+    assert_eq!(e.gain_margin, None);
+}
+
+#[test]
+fn levels_and_message() {
+    let lv = Levels::default();
+    assert_eq!(lv.level(Some(3.0)), DiagnosticStatus::OK);
+    assert_eq!(lv.level(Some(1.4)), DiagnosticStatus::WARN);
+    assert_eq!(lv.level(Some(1.05)), DiagnosticStatus::ERROR);
+    assert_eq!(lv.level(None), DiagnosticStatus::OK);
+    let e = model_entries(&vehicle(), &pilot(6.0), &[1.0; 4], (1.0, 20.0)).unwrap();
+    let m = message(Header::default(), &e, &lv);
+    assert_eq!(m.axis, vec!["collective".to_string()]);
+    assert_eq!(m.method, vec!["model".to_string()]);
+    assert_eq!(
+        m.level,
+        DiagnosticStatus::WARN,
+        "margin 8/6 = 1.33 is a warning"
+    );
+}
