@@ -211,3 +211,42 @@ fn mismatched_ports_are_errors() {
     let e = closed_loop(&v, &p, &[f64::NAN, 1.0, 1.0, 1.0]).unwrap_err();
     assert!(e.to_string().contains("gearing"), "{e}");
 }
+
+/// Real part of the closed-loop pole nearest j 2 pi f.
+fn pole_near(cl: &StateSpace, f_hz: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * f_hz;
+    poles(cl)
+        .unwrap()
+        .iter()
+        .filter(|p| p.im > 0.0)
+        .min_by(|a, b| {
+            let da = a.re.powi(2) + (a.im - w).powi(2);
+            let db = b.re.powi(2) + (b.im - w).powi(2);
+            da.total_cmp(&db)
+        })
+        .unwrap()
+        .re
+}
+
+#[test]
+fn puma_margins_are_closed_loop_poles_on_the_imaginary_axis() {
+    use biopilot::closed_loop::{default_pilot, default_vehicle};
+    use biopilot::pilot::arms::{bdft_arms, ArmsConfig};
+    use biopilot::pilot::muscle::Task;
+    let v = default_vehicle().unwrap().model;
+    // Collective, default pilot: the bounce pole crosses at the critical gearing.
+    let p = default_pilot().model;
+    let m = axis_margin(&v, &p, &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
+    let (gc, fc) = (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap());
+    let g = |x: f64| [x, 1.0, 1.0, 1.0];
+    assert!(pole_near(&closed_loop(&v, &p, &g(0.99 * gc)).unwrap(), fc) < 0.0);
+    assert!(pole_near(&closed_loop(&v, &p, &g(1.01 * gc)).unwrap(), fc) > 0.0);
+    // Cyclic pair, arms-only pilot: the characteristic-loci margin is where a pole crosses
+    // with both cyclic gearings scaled together.
+    let arms = bdft_arms(Task::PT, 0.5, &ArmsConfig::shipped().unwrap()).unwrap();
+    let mm = mimo::cyclic_margin(&v, &arms, &[1.0; 4], (1.0, 20.0)).unwrap();
+    let (k, f) = (mm.gain_margin.unwrap(), mm.critical_freq_hz.unwrap());
+    let gc = |x: f64| [1.0, x, x, 1.0];
+    assert!(pole_near(&closed_loop(&v, &arms, &gc(0.99 * k)).unwrap(), f) < 0.0);
+    assert!(pole_near(&closed_loop(&v, &arms, &gc(1.01 * k)).unwrap(), f) > 0.0);
+}
