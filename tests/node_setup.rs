@@ -108,3 +108,36 @@ fn params_file_applies_before_overrides() {
     assert_eq!(s.params.dt, 0.002);
     assert_eq!(s.params.output_limits[0], 0.2);
 }
+
+#[test]
+fn vehicle_model_gives_the_model_based_pao_margin() {
+    use biopilot::closed_loop::{axis_margin, default_pilot, default_vehicle};
+    let s = setup(&[]).unwrap();
+    assert!(s.pao.is_none(), "no vehicle model: no PAO margin");
+    let path = format!(
+        "{}/data/puma/puma_hover_lti.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let s = setup(&argv(&format!(
+        "--ros-args -p vehicle_model:={path} -p pao.gearing:=0.5"
+    )))
+    .unwrap();
+    assert_eq!(s.pao_topic, "/pilot/pao_margin");
+    let e = s.pao.unwrap();
+    assert_eq!(e.len(), 1);
+    assert_eq!((e[0].axis.as_str(), e[0].method), ("collective", "model"));
+    let lib = axis_margin(
+        &default_vehicle().unwrap().model,
+        &default_pilot().model,
+        &[0.5; 4],
+        "collective",
+        (1.0, 20.0),
+    )
+    .unwrap();
+    assert_eq!(e[0].gain_margin, lib.gain_margin);
+    // Gain margin = critical gearing / current gearing.
+    let m = e[0].gain_margin.unwrap();
+    assert!((m * 0.5 - lib.critical_gearing.unwrap()).abs() < 1e-12);
+    let err = setup(&argv("--ros-args -p vehicle_model:=/no/such/puma.json")).unwrap_err();
+    assert!(err.contains("parameter vehicle_model"), "{err}");
+}

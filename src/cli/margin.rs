@@ -20,7 +20,7 @@ pub struct MarginArgs {
     #[arg(long)]
     pub vehicle: Option<PathBuf>,
     /// Current gearing per axis: collective,cyclic_longitudinal,cyclic_lateral,pedals
-    #[arg(long, value_delimiter = ',', num_args = 4, default_values_t = [1.0, 1.0, 1.0, 1.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = [1.0, 1.0, 1.0, 1.0])]
     pub gearing: Vec<f64>,
     #[arg(long)]
     pub json: bool,

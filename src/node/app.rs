@@ -11,7 +11,9 @@ use tokio::sync::watch;
 
 use super::diagnostics::Diagnostics;
 use super::io::{input_task, OutputTask};
-use super::messages::{AccelStamped, DiagnosticArray, InceptorDeflection, RosType};
+use super::messages::{
+    AccelStamped, DiagnosticArray, Header, InceptorDeflection, PaoMargin, RosType, Time,
+};
 use super::params::{self, Mode, NodeParams};
 use super::ros_args::{self, resolve_topic, RosArgs};
 use super::step::{CoreConfig, PilotCore, ACCEL_CHANNELS, INCEPTOR_OUTPUTS};
@@ -46,7 +48,14 @@ pub struct Setup {
     pub input_topic: String,
     pub output_topic: String,
     pub diagnostics_topic: String,
+    /// Model-based PAO margins (parameter `vehicle_model`), computed once at start-up: the
+    /// pilot and vehicle models are fixed for the node's life.
+    pub pao: Option<Vec<super::pao_monitor::Entry>>,
+    pub pao_topic: String,
 }
+
+/// Band of biodynamic coupling for the PAO margins, Hz (as `biopilot margin`).
+pub const PAO_BAND_HZ: (f64, f64) = (1.0, 20.0);
 
 impl Setup {
     pub fn fq_name(&self) -> String {
@@ -102,8 +111,21 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
         },
     )
     .map_err(|e| format!("parameter model ({}): {e}", model.name))?;
+    let pao = if params.vehicle_model.is_empty() {
+        None
+    } else {
+        let v = ModelFile::load(&params.vehicle_model)
+            .map_err(|e| format!("parameter vehicle_model: {e}"))?;
+        let g = [params.pao_gearing; 4];
+        Some(
+            super::pao_monitor::model_entries(&v.model, &model.model, &g, PAO_BAND_HZ)
+                .map_err(|e| format!("parameter vehicle_model ({}): {e}", v.name))?,
+        )
+    };
     let topic = |t: &str| resolve_topic(t, &namespace, &node_name, &args.remaps);
     Ok(Setup {
+        pao,
+        pao_topic: topic(&params.pao_topic),
         input_topic: topic(&params.input_topic),
         output_topic: topic(&params.output_topic),
         diagnostics_topic: topic(&params.diagnostics_topic),
@@ -193,6 +215,10 @@ fn param_values(p: &NodeParams, model_name: &str) -> Vec<(&'static str, Paramete
         ("qos.output.depth", V::Integer(p.output_depth as i64)),
         ("diagnostics_period_s", V::Double(p.diagnostics_period_s)),
         ("use_sim_time", V::Boolean(p.use_sim_time)),
+        ("vehicle_model", V::String(p.vehicle_model.clone())),
+        ("pao.gearing", V::Double(p.pao_gearing)),
+        ("pao.period_s", V::Double(p.pao_period_s)),
+        ("pao_topic", V::String(p.pao_topic.clone())),
         ("rt_priority", V::Integer(p.rt_priority as i64)),
         ("step_cpu", V::Integer(p.step_cpu as i64)),
     ]
@@ -328,6 +354,24 @@ async fn run_async(s: Setup) -> Result<(), String> {
     let diagnostics = node
         .create_publisher::<DiagnosticArray>(&diag_topic, Some(qos::diagnostics()))
         .map_err(|e| dds_err("the diagnostics publisher", e))?;
+    // Model-based PAO margins: constant for the node's life, republished every period so a
+    // late subscriber sees them (issue 8; the online estimate is not wired yet).
+    let pao_publisher = match &s.pao {
+        Some(_) => {
+            let t = node
+                .create_topic(
+                    &name(&s.pao_topic)?,
+                    type_name(PaoMargin::PACKAGE, PaoMargin::NAME),
+                    &qos::diagnostics(),
+                )
+                .map_err(|e| dds_err("the PAO margin topic", e))?;
+            Some(
+                node.create_publisher::<PaoMargin>(&t, Some(qos::diagnostics()))
+                    .map_err(|e| dds_err("the PAO margin publisher", e))?,
+            )
+        }
+        None => None,
+    };
     let spinner = node.spinner().map_err(|e| dds_err("the spinner", e))?;
     tokio::spawn(spinner.spin());
 
@@ -400,9 +444,31 @@ async fn run_async(s: Setup) -> Result<(), String> {
             _ = term.recv() => "SIGTERM",
         }
     };
+    let pao_entries = s.pao.clone().unwrap_or_default();
+    let mut pao_stop = stop_rx.clone();
+    let pao_task = async {
+        let Some(publisher) = &pao_publisher else {
+            return;
+        };
+        let levels = super::pao_monitor::Levels::default();
+        let mut tick = tokio::time::interval(Duration::from_secs_f64(p.pao_period_s));
+        loop {
+            tokio::select! {
+                _ = tick.tick() => {
+                    let header = Header {
+                        stamp: Time::from_nanos(node.time_now().to_nanos()),
+                        frame_id: s.model.name.clone(),
+                    };
+                    let msg = super::pao_monitor::message(header, &pao_entries, &levels);
+                    let _ = publisher.async_publish(msg).await;
+                }
+                _ = pao_stop.changed() => return,
+            }
+        }
+    };
     note!("pilot_node: running (Ctrl-C to stop)");
     let out_rx = stop_rx.clone();
-    let (_, (diag, snap), why) = tokio::join!(input, output.run(out_rx), async {
+    let (_, (diag, snap), _, why) = tokio::join!(input, output.run(out_rx), pao_task, async {
         let why = signals.await;
         let _ = stop_tx.send(true);
         why

@@ -57,6 +57,12 @@ pub struct NodeParams {
     pub output_depth: usize,
     pub diagnostics_period_s: f64,
     pub use_sim_time: bool,
+    /// Vehicle linearization for the model-based PAO margin (empty = not published).
+    pub vehicle_model: String,
+    /// Current gearing of every pilot axis, for the model-based margin.
+    pub pao_gearing: f64,
+    pub pao_period_s: f64,
+    pub pao_topic: String,
     /// SCHED_FIFO priority of the step thread (0 = leave the default policy).
     pub rt_priority: i32,
     /// CPU to pin the step thread to (-1 = no pinning).
@@ -177,6 +183,22 @@ pub const SPECS: &[ParamSpec] = &[
         "use_sim_time",
         V::Boolean(false),
         "wall mode stamps from /clock; lockstep always uses input stamps"
+    ),
+    spec!(
+        "vehicle_model",
+        V::String(String::new()),
+        "biopilot-lti/1 vehicle linearization: publish model-based PAO margins on pao_topic; empty = off"
+    ),
+    spec!(
+        "pao.gearing",
+        V::Double(1.0),
+        "current gearing of every pilot axis relative to the vehicle model's, for the PAO margin"
+    ),
+    spec!("pao.period_s", V::Double(0.1), "PAO margin publication period, s"),
+    spec!(
+        "pao_topic",
+        V::String("/pilot/pao_margin".into()),
+        "biopilot_msgs/msg/PaoMargin output"
     ),
     spec!(
         "rt_priority",
@@ -378,6 +400,10 @@ pub fn validate(v: &BTreeMap<String, ParameterValue>) -> Result<NodeParams, Para
         output_depth: depth(v, "qos.output.depth")?,
         diagnostics_period_s: positive(v, "diagnostics_period_s")?,
         use_sim_time,
+        vehicle_model: string(v, "vehicle_model")?,
+        pao_gearing: positive(v, "pao.gearing")?,
+        pao_period_s: positive(v, "pao.period_s")?,
+        pao_topic: topic(v, "pao_topic")?,
         rt_priority: rt_priority as i32,
         step_cpu: step_cpu as i32,
     })

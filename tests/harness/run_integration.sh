@@ -69,6 +69,7 @@ run frf-sine-3hz "$PY" $H/it_frf.py --signal sine --freq 3 --amplitude 2 --durat
 run frf-multisine "$PY" $H/it_frf.py --signal multisine --freqs 0.5,1,2,3,4,5,7,10 --amplitude 0.5 --duration 6 --tail 8 --reference "$REFERENCE"
 run bad-input    "$PY" $H/it_bad_input.py
 run lockstep     "$PY" $H/it_lockstep.py
+run pao-margin   "$PY" $H/it_pao_margin.py
 
 echo "pilot_node integration: $passed passed, $failed failed${failed_names:+ (${failed_names[*]})}"
 echo "$passed passed, $failed failed"

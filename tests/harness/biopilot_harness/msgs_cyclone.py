@@ -73,3 +73,15 @@ class DiagnosticStatus(IdlStruct, typename=dds_name("diagnostic_msgs", "Diagnost
 class DiagnosticArray(IdlStruct, typename=dds_name("diagnostic_msgs", "DiagnosticArray")):
     header: Header = field(default_factory=Header)
     status: sequence[DiagnosticStatus] = field(default_factory=list)
+
+
+@dataclass
+class PaoMargin(IdlStruct, typename=dds_name("biopilot_msgs", "PaoMargin")):
+    header: Header = field(default_factory=Header)
+    axis: sequence[str] = field(default_factory=list)
+    method: sequence[str] = field(default_factory=list)
+    gain_margin: sequence[float64] = field(default_factory=list)
+    critical_freq_hz: sequence[float64] = field(default_factory=list)
+    phase_margin_deg: sequence[float64] = field(default_factory=list)
+    confidence: sequence[float64] = field(default_factory=list)
+    level: uint8 = 0

@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""Integration test (issue 8): with parameter vehicle_model, pilot_node publishes the
+model-based PAO margin on /pilot/pao_margin (biopilot_msgs/PaoMargin) at about 10 Hz, and
+its gain margin is the one `biopilot margin --json` computes for the same models and gearing.
+Run inside netns-run."""
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, HERE)
+os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(HERE, "cyclonedds-loopback.xml")
+
+from cyclonedds.domain import DomainParticipant  # noqa: E402
+from cyclonedds.sub import DataReader  # noqa: E402
+from cyclonedds.topic import Topic  # noqa: E402
+
+from biopilot_harness import msgs_cyclone as m  # noqa: E402
+from biopilot_harness.node_proc import NodeProcess  # noqa: E402
+from biopilot_harness.transport_cyclone import _qos  # noqa: E402
+
+
+def main():
+    vehicle = os.path.join(REPO, "data", "puma", "puma_hover_lti.json")
+    gearing = 0.8
+    biopilot = os.environ.get("BIOPILOT", os.path.join(REPO, "target", "release", "biopilot"))
+    ref = json.loads(subprocess.run(
+        [biopilot, "margin", "--vehicle", vehicle, "--gearing", f"{gearing},{gearing},{gearing},{gearing}",
+         "--json"], check=True, capture_output=True, text=True).stdout)
+    want = ref["axes"][0]["gain_margin"]
+    dp = DomainParticipant(0)
+    reader = DataReader(dp, Topic(dp, "rt/pilot/pao_margin", m.PaoMargin), qos=_qos(True, 100))
+    node = NodeProcess(params={"vehicle_model": vehicle, "pao.gearing": gearing})
+    got, t_first = [], None
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 15 and len(got) < 20:
+        for s in reader.take(N=100):
+            if t_first is None:
+                t_first = time.monotonic()
+            got.append(s)
+        time.sleep(0.02)
+    span = time.monotonic() - t_first if t_first else 0.0
+    code = node.stop()
+    failures = []
+
+    def check(ok, what):
+        print(f"  {'ok  ' if ok else 'FAIL'} {what}")
+        if not ok:
+            failures.append(what)
+
+    check(len(got) >= 10, f"{len(got)} PaoMargin messages received")
+    if got:
+        msg = got[-1]
+        check(list(msg.axis) == ["collective"] and list(msg.method) == ["model"],
+              f"entries {list(msg.axis)} / {list(msg.method)}")
+        gm = msg.gain_margin[0]
+        check(math.isclose(gm, want, rel_tol=1e-9), f"gain margin {gm} == biopilot margin {want}")
+        rate = (len(got) - 1) / span if span > 0 else 0.0
+        check(5.0 < rate < 15.0, f"rate {rate:.1f} Hz (period 0.1 s)")
+        level = 2 if gm <= 1.1 else 1 if gm <= 1.5 else 0
+        check(msg.level == level, f"level {msg.level} for margin {gm:.3f}")
+    check(code == 0, f"clean exit (code {code})")
+    if failures:
+        print(node.log_text())
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
