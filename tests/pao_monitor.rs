@@ -4,7 +4,9 @@
 //! from the node's signals in closed loop with a probing dither and an unknown disturbance.
 use biopilot::lti::{discretize, Discretization, Port, StateSpace, TimeDomain};
 use biopilot::node::messages::{DiagnosticStatus, Header};
-use biopilot::node::pao_monitor::{message, model_entries, Levels, OnlineEstimator};
+use biopilot::node::pao_monitor::{
+    diagnostic_status, message, model_entries, Levels, OnlineEstimator,
+};
 use biopilot::node::pao_tap::TapSample;
 use faer::Mat;
 
@@ -154,5 +156,18 @@ fn levels_and_message() {
         m.level,
         DiagnosticStatus::WARN,
         "margin 8/6 = 1.33 is a warning"
+    );
+    let d = diagnostic_status("/biopilot/pilot", &e, &lv);
+    assert_eq!(d.level, DiagnosticStatus::WARN);
+    assert!(
+        d.message.contains("1.333") && d.message.contains("approaching"),
+        "{}",
+        d.message
+    );
+    assert_eq!(d.values[0].key, "collective.model");
+    let e = model_entries(&vehicle(), &pilot(7.5), &[1.0; 4], (1.0, 20.0)).unwrap();
+    assert_eq!(
+        diagnostic_status("n", &e, &lv).level,
+        DiagnosticStatus::ERROR
     );
 }

@@ -421,6 +421,14 @@ async fn run_async(s: Setup) -> Result<(), String> {
         period: Duration::from_secs_f64(p.diagnostics_period_s),
         frame_id: s.model.name.clone(),
         sim_stamps: p.use_sim_time && p.mode == Mode::Wall,
+        extra_status: s
+            .pao
+            .as_ref()
+            .map(|e| {
+                let levels = super::pao_monitor::Levels::default();
+                vec![super::pao_monitor::diagnostic_status(&fq_name, e, &levels)]
+            })
+            .unwrap_or_default(),
     };
     let input = input_task(
         &sub,

@@ -12,7 +12,9 @@ use tokio::io::unix::AsyncFd;
 use tokio::sync::watch;
 
 use super::diagnostics::{Diagnostics, Snapshot};
-use super::messages::{AccelStamped, DiagnosticArray, Header, InceptorDeflection, Time};
+use super::messages::{
+    AccelStamped, DiagnosticArray, DiagnosticStatus, Header, InceptorDeflection, Time,
+};
 use super::params::Mode;
 use super::step::Sample;
 use super::step_loop::{EventFd, SharedStats, StepRecord};
@@ -74,6 +76,8 @@ pub struct OutputTask<'a> {
     pub frame_id: String,
     /// Wall mode with use_sim_time: stamp outputs with ROS (sim) time.
     pub sim_stamps: bool,
+    /// Statuses appended to every diagnostics array (the PAO margin, issue 8).
+    pub extra_status: Vec<DiagnosticStatus>,
 }
 
 impl OutputTask<'_> {
@@ -129,7 +133,8 @@ impl OutputTask<'_> {
                 _ = tick.tick() => {
                     let snap = Snapshot::read(&self.stats, publish_errors);
                     let stamp = Time::from_nanos(self.node.time_now().to_nanos());
-                    let arr = self.diag.status(snap, stamp);
+                    let mut arr = self.diag.status(snap, stamp);
+                    arr.status.extend(self.extra_status.iter().cloned());
                     if self.diagnostics.async_publish(arr).await.is_err() {
                         publish_errors += 1;
                     }

@@ -24,7 +24,7 @@ use faer::c64;
 use crate::closed_loop::{axis_margin, mimo, Gearing};
 use crate::lti::StateSpace;
 
-use super::messages::{DiagnosticStatus, Header, PaoMargin};
+use super::messages::{DiagnosticStatus, Header, KeyValue, PaoMargin};
 use super::pao_tap::TapSample;
 
 /// One margin estimate.
@@ -81,6 +81,47 @@ pub fn message(header: Header, entries: &[Entry], levels: &Levels) -> PaoMargin 
             .map(|e| levels.level(e.gain_margin))
             .max()
             .unwrap_or(DiagnosticStatus::OK),
+    }
+}
+
+/// The `/diagnostics` status of the margins: the worst level, the smallest margin in the
+/// message, one key per entry.
+pub fn diagnostic_status(node: &str, entries: &[Entry], levels: &Levels) -> DiagnosticStatus {
+    let level = entries
+        .iter()
+        .map(|e| levels.level(e.gain_margin))
+        .max()
+        .unwrap_or(DiagnosticStatus::OK);
+    let worst = entries
+        .iter()
+        .filter_map(|e| e.gain_margin.map(|m| (m, e)))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    let message = match worst {
+        Some((m, e)) => format!(
+            "PAO gain margin {m:.3} ({} {}, {} Hz){}",
+            e.axis,
+            e.method,
+            e.critical_freq_hz.map_or("?".into(), |f| format!("{f:.2}")),
+            match level {
+                DiagnosticStatus::ERROR => ": at the stability boundary",
+                DiagnosticStatus::WARN => ": approaching the stability boundary",
+                _ => "",
+            }
+        ),
+        None => "no PAO crossover in the band (infinite margin)".into(),
+    };
+    DiagnosticStatus {
+        level,
+        name: format!("{node}: pao_margin"),
+        message,
+        hardware_id: "biopilot".into(),
+        values: entries
+            .iter()
+            .map(|e| KeyValue {
+                key: format!("{}.{}", e.axis, e.method),
+                value: e.gain_margin.map_or("none".into(), |m| format!("{m}")),
+            })
+            .collect(),
     }
 }
 

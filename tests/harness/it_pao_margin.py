@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Integration test (issue 8): with parameter vehicle_model, pilot_node publishes the
 model-based PAO margin on /pilot/pao_margin (biopilot_msgs/PaoMargin) at about 10 Hz, and
-its gain margin is the one `biopilot margin --json` computes for the same models and gearing.
+its gain margin is the one `biopilot margin --json` computes for the same models and gearing,
+and /diagnostics carries a pao_margin status with the same level.
 Run inside netns-run."""
 import json
 import math
@@ -34,16 +35,24 @@ def main():
     want = ref["axes"][0]["gain_margin"]
     dp = DomainParticipant(0)
     reader = DataReader(dp, Topic(dp, "rt/pilot/pao_margin", m.PaoMargin), qos=_qos(True, 100))
+    diag = DataReader(dp, Topic(dp, "rt/diagnostics", m.DiagnosticArray), qos=_qos(True, 100))
     node = NodeProcess(params={"vehicle_model": vehicle, "pao.gearing": gearing})
-    got, t_first = [], None
+    got, t_first, t_last, pao_status = [], None, None, None
     t0 = time.monotonic()
-    while time.monotonic() - t0 < 15 and len(got) < 20:
+    while time.monotonic() - t0 < 15 and (len(got) < 20 or pao_status is None):
         for s in reader.take(N=100):
             if t_first is None:
                 t_first = time.monotonic()
-            got.append(s)
+            if len(got) < 20:
+                got.append(s)
+                if len(got) == 20:
+                    t_last = time.monotonic()
+        for a in diag.take(N=100):
+            for st in a.status:
+                if st.name.endswith("pao_margin"):
+                    pao_status = st
         time.sleep(0.02)
-    span = time.monotonic() - t_first if t_first else 0.0
+    span = t_last - t_first if t_first and t_last else 0.0
     code = node.stop()
     failures = []
 
@@ -63,6 +72,8 @@ def main():
         check(5.0 < rate < 15.0, f"rate {rate:.1f} Hz (period 0.1 s)")
         level = 2 if gm <= 1.1 else 1 if gm <= 1.5 else 0
         check(msg.level == level, f"level {msg.level} for margin {gm:.3f}")
+        check(pao_status is not None and pao_status.level == level,
+              f"/diagnostics pao_margin status: {pao_status and (pao_status.level, pao_status.message)}")
     check(code == 0, f"clean exit (code {code})")
     if failures:
         print(node.log_text())
