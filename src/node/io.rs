@@ -13,7 +13,9 @@ use tokio::io::unix::AsyncFd;
 use tokio::sync::watch;
 
 use super::diagnostics::{Diagnostics, Snapshot};
-use super::messages::{AccelStamped, DiagnosticArray, Header, InceptorDeflection, Time};
+use super::messages::{
+    AccelStamped, DiagnosticArray, DiagnosticStatus, Header, InceptorDeflection, Time,
+};
 use super::step::Sample;
 use super::step_loop::{EventFd, SharedStats, StepRecord};
 use super::timing;
@@ -88,6 +90,8 @@ pub struct OutputTask<'a> {
     pub frame_id: String,
     /// Wall mode with use_sim_time: stamp outputs with ROS (sim) time.
     pub sim_stamps: bool,
+    /// Statuses appended to every diagnostics array (the PAO margin, issue 8).
+    pub extra_status: Vec<DiagnosticStatus>,
 }
 
 impl OutputTask<'_> {
@@ -130,7 +134,8 @@ impl OutputTask<'_> {
     pub async fn publish_diagnostics(&mut self, publish_errors: &mut u64) {
         let snap = Snapshot::read(&self.stats, *publish_errors);
         let stamp = Time::from_nanos(self.node.time_now().to_nanos());
-        let arr = self.diag.status(snap, stamp);
+        let mut arr = self.diag.status(snap, stamp);
+        arr.status.extend(self.extra_status.iter().cloned());
         if self.diagnostics.async_publish(arr).await.is_err() {
             *publish_errors += 1;
         }

@@ -23,6 +23,8 @@ pub mod io;
 pub mod lockstep_io;
 pub mod messages;
 pub mod modal_form;
+pub mod pao_monitor;
+pub mod pao_tap;
 pub mod params;
 pub mod params_yaml;
 pub mod qos;
