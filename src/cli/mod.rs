@@ -7,8 +7,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 mod arm;
 mod bdft;
 mod bdft_full;
-mod build;
 mod bounce;
+mod build;
 mod discretize;
 pub mod freq_spec;
 mod frf;
@@ -19,9 +19,9 @@ mod pilot_select;
 mod puma;
 mod puma_simulate;
 mod reduce;
+mod sim;
 mod subject;
 mod sweep;
-mod sim;
 mod torso;
 
 #[derive(Parser, Debug)]
