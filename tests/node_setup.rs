@@ -126,8 +126,18 @@ fn vehicle_model_gives_the_model_based_pao_margin() {
     .unwrap();
     assert_eq!(s.pao_topic, "/pilot/pao_margin");
     let e = s.pao.unwrap();
-    assert_eq!(e.len(), 1);
+    // One entry per pilot output axis, plus the cyclic MIMO margin when the pilot drives
+    // both cyclic axes (the embedded full pilot drives all three).
+    let pilot = default_pilot();
+    let n_out = pilot.model.outputs().len();
+    let has_cyclic = ["cyclic_longitudinal", "cyclic_lateral"]
+        .iter()
+        .all(|c| pilot.model.output_index(c).is_ok());
+    assert_eq!(e.len(), n_out + usize::from(has_cyclic));
     assert_eq!((e[0].axis.as_str(), e[0].method), ("collective", "model"));
+    if has_cyclic {
+        assert_eq!(e[n_out].axis, "cyclic");
+    }
     let lib = axis_margin(
         &default_vehicle().unwrap().model,
         &default_pilot().model,

@@ -108,3 +108,23 @@ fn simulate_prints_the_kick_and_one_row_per_step_and_names_bad_parameters() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn gearing_takes_one_comma_list_of_four() {
+    let run = |g: &str| {
+        Command::cargo_bin("biopilot")
+            .unwrap()
+            .args(["puma", "trim", "--speed", "0", "--json", "--gearing", g])
+            .output()
+            .unwrap()
+    };
+    let ok = run("1,1.5,1,1");
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let short = run("1,1");
+    assert_eq!(short.status.code(), Some(1), "an error exit, not a panic");
+    assert!(String::from_utf8_lossy(&short.stderr).contains("--gearing needs 4 values"));
+}

@@ -34,7 +34,7 @@ pub struct VehicleArgs {
     #[arg(long, value_enum, default_value_t = OnOff::On)]
     pub scas: OnOff,
     /// Gearing ratio G per axis: collective,cyclic_longitudinal,cyclic_lateral,pedals
-    #[arg(long, value_delimiter = ',', num_args = 4, default_values_t = [1.0, 1.0, 1.0, 1.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = [1.0, 1.0, 1.0, 1.0])]
     pub gearing: Vec<f64>,
 }
 
