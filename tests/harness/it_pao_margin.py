@@ -32,7 +32,13 @@ def main():
     ref = json.loads(subprocess.run(
         [biopilot, "margin", "--vehicle", vehicle, "--gearing", f"{gearing},{gearing},{gearing},{gearing}",
          "--json"], check=True, capture_output=True, text=True).stdout)
-    want = ref["axes"][0]["gain_margin"]
+    # One entry per pilot axis, then the cyclic MIMO margin when the pilot drives both cyclics.
+    want_axes = [a["axis"] for a in ref["axes"]]
+    want_gm = [a["gain_margin"] for a in ref["axes"]]
+    if ref.get("cyclic_mimo"):
+        want_axes.append("cyclic")
+        want_gm.append(ref["cyclic_mimo"]["gain_margin"])
+    want = min(g for g in want_gm if g is not None)
     dp = DomainParticipant(0)
     reader = DataReader(dp, Topic(dp, "rt/pilot/pao_margin", m.PaoMargin), qos=_qos(True, 100))
     diag = DataReader(dp, Topic(dp, "rt/diagnostics", m.DiagnosticArray), qos=_qos(True, 100))
@@ -64,10 +70,13 @@ def main():
     check(len(got) >= 10, f"{len(got)} PaoMargin messages received")
     if got:
         msg = got[-1]
-        check(list(msg.axis) == ["collective"] and list(msg.method) == ["model"],
-              f"entries {list(msg.axis)} / {list(msg.method)}")
-        gm = msg.gain_margin[0]
-        check(math.isclose(gm, want, rel_tol=1e-9), f"gain margin {gm} == biopilot margin {want}")
+        check(list(msg.axis) == want_axes and set(msg.method) == {"model"},
+              f"entries {list(msg.axis)} / {list(msg.method)} (want {want_axes})")
+        for ax, g, w in zip(msg.axis, msg.gain_margin, want_gm):
+            same = math.isnan(g) if w is None else math.isclose(g, w, rel_tol=1e-9)
+            check(same, f"{ax} gain margin {g} == biopilot margin {w}")
+        # The message's level follows the smallest margin over the axes (NaN: none found).
+        gm = min(g for g in msg.gain_margin if not math.isnan(g))
         rate = (len(got) - 1) / span if span > 0 else 0.0
         check(5.0 < rate < 15.0, f"rate {rate:.1f} Hz (period 0.1 s)")
         level = 2 if gm <= 1.1 else 1 if gm <= 1.5 else 0
