@@ -1,7 +1,9 @@
 //! The closed-loop commands: their JSON equals the library's answer, the CSV has the
 //! documented columns, and bad input gets a clear error without a panic.
 use assert_cmd::Command;
-use biopilot::closed_loop::{axis_margin, default_pilot, default_vehicle, scenario::CSV_HEADER};
+use biopilot::closed_loop::{
+    axis_margin, default_pilot, default_vehicle, mimo, scenario::CSV_HEADER,
+};
 use serde_json::Value;
 
 fn run(args: &[&str]) -> (Option<i32>, String, String) {
@@ -17,11 +19,70 @@ fn run(args: &[&str]) -> (Option<i32>, String, String) {
     )
 }
 
+/// The Mayo 1989 heave -> collective pilot (the embedded default before issue 6), kept for
+/// comparison: its expectations hold for it, not for whatever the default is.
+const MAYO: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/models/pilot-default-mayo1989.json"
+);
+
 #[test]
 fn margin_json_is_the_library_margin_of_the_default_models() {
     let (code, out, err) = run(&["margin", "--json"]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
+    let (veh, pil) = (default_vehicle().unwrap().model, default_pilot().model);
+    let axes = v["axes"].as_array().unwrap();
+    assert_eq!(axes.len(), pil.n_outputs());
+    for (a, port) in axes.iter().zip(pil.outputs()) {
+        let lib = axis_margin(&veh, &pil, &[1.0; 4], &port.name, (1.0, 20.0)).unwrap();
+        assert_eq!(a["axis"], port.name.as_str());
+        assert_eq!(a["critical_gearing"].as_f64(), lib.critical_gearing);
+        assert_eq!(a["critical_freq_hz"].as_f64(), lib.critical_freq_hz);
+    }
+    let has_cyclic = mimo::CYCLIC.iter().all(|c| pil.output_index(c).is_ok());
+    if has_cyclic {
+        let lib = mimo::cyclic_margin(&veh, &pil, &[1.0; 4], (1.0, 20.0)).unwrap();
+        assert_eq!(v["cyclic_mimo"]["gain_margin"].as_f64(), lib.gain_margin);
+    } else {
+        assert!(v["cyclic_mimo"].is_null());
+    }
+}
+
+#[test]
+fn margin_of_the_mayo_pilot_is_collective_only() {
+    let (code, out, err) = run(&["margin", "--pilot", MAYO, "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let axes = v["axes"].as_array().unwrap();
+    assert_eq!(axes.len(), 1);
+    assert_eq!(axes[0]["axis"], "collective");
+    assert!(v["cyclic_mimo"].is_null(), "no cyclic outputs");
+}
+
+/// Locus at the given gearings: damping > 0 below, < 0 above the critical gearing, and
+/// continuous in frequency through the crossing.
+fn check_locus_crosses(extra: &[&str], below: f64, above: f64, df_hz: f64) -> f64 {
+    let gs = format!("{below},{above}");
+    let mut args = vec!["bounce", "--gearing", gs.as_str(), "--json"];
+    args.extend_from_slice(extra);
+    let (code, out, err) = run(&args);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let l = v["locus"].as_array().unwrap();
+    assert_eq!(l.len(), 2);
+    assert!(l[0]["damping"].as_f64().unwrap() > 0.0, "{extra:?} {below}");
+    assert!(l[1]["damping"].as_f64().unwrap() < 0.0, "{extra:?} {above}");
+    let fc = v["margin"]["critical_freq_hz"].as_f64().unwrap();
+    for p in l {
+        assert!((p["freq_hz"].as_f64().unwrap() - fc).abs() < df_hz, "{p}");
+    }
+    v["margin"]["critical_gearing"].as_f64().unwrap()
+}
+
+#[test]
+fn bounce_locus_reaches_zero_damping_at_the_critical_gearing() {
+    // Whatever the default pilot: 10 % either side of the library's critical gearing.
     let lib = axis_margin(
         &default_vehicle().unwrap().model,
         &default_pilot().model,
@@ -30,28 +91,31 @@ fn margin_json_is_the_library_margin_of_the_default_models() {
         (1.0, 20.0),
     )
     .unwrap();
-    let cli = v["axes"][0]["critical_gearing"].as_f64().unwrap();
-    assert_eq!(cli, lib.critical_gearing.unwrap());
-    assert!(
-        v["cyclic_mimo"].is_null(),
-        "the default pilot has no cyclic outputs"
-    );
+    let (gc, fc) = (lib.critical_gearing.unwrap(), lib.critical_freq_hz.unwrap());
+    let cli = check_locus_crosses(&[], 0.9 * gc, 1.1 * gc, 0.1 * fc);
+    assert_eq!(cli, gc);
 }
 
 #[test]
-fn bounce_locus_reaches_zero_damping_at_the_critical_gearing() {
-    let (code, out, err) = run(&["bounce", "--gearing", "0.5,1.5", "--json"]);
+fn mayo_pilot_bounce_is_stable_at_half_and_unstable_at_one_and_a_half_nominal() {
+    // Mayo's pilot: the 3.5 Hz arm mode crosses near nominal gearing (docs/closed_loop.md).
+    let gc = check_locus_crosses(&["--pilot", MAYO], 0.5, 1.5, 0.5);
+    assert!(gc > 0.5 && gc < 1.5, "{gc}");
+}
+
+#[test]
+fn bounce_sweep_from_zero_gearing_works() {
+    // 0:3:7 used to fail on a rounding of the locus continuation to -5.6e-17.
+    let (code, out, err) = run(&["bounce", "--gearing", "0:3:7", "--json"]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    let l = v["locus"].as_array().unwrap();
-    assert_eq!(l.len(), 2);
-    // Stable below, unstable above the critical gearing, continuous in frequency.
-    assert!(l[0]["damping"].as_f64().unwrap() > 0.0);
-    assert!(l[1]["damping"].as_f64().unwrap() < 0.0);
-    let fc = v["margin"]["critical_freq_hz"].as_f64().unwrap();
-    for p in l {
-        assert!((p["freq_hz"].as_f64().unwrap() - fc).abs() < 0.5);
-    }
+    let g: Vec<f64> = v["locus"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["gearing"].as_f64().unwrap())
+        .collect();
+    assert_eq!(g, vec![0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]);
 }
 
 #[test]

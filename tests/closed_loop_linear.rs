@@ -124,6 +124,35 @@ fn root_locus_follows_the_closed_form_roots() {
     }
 }
 
+#[test]
+fn root_locus_walks_down_to_gearing_zero_exactly() {
+    // Walking from g_crit down to 0 in n equal steps, g + (0 - g) * n / n rounds to
+    // -5.6e-17 for g = 0.47835933800343217 (n = 20), which the gearing check rejected
+    // (`bounce --gearing 0:3:7`). The locus at 0 must be the open-loop pole s = -1 (triple
+    // root of (s+1)^3; continuation lands on one of its numerically split copies).
+    let v = siso_vehicle(1.0);
+    let p = gain_pilot(
+        Mat::from_fn(1, 1, |_, _| -1.0),
+        &["accel_z"],
+        &["collective"],
+    );
+    for g0 in [
+        0.47835933800343217_f64,
+        1.879768072303185,
+        3.989047195295971,
+    ] {
+        let r = g0.cbrt();
+        let start = (g0, r * 3f64.sqrt() / 2.0 / (2.0 * std::f64::consts::PI));
+        let locus = track_mode(&v, &p, &[1.0; 4], 0, start, &[0.0, g0], g0 / 20.0).unwrap();
+        assert_eq!(locus[0].gearing, 0.0);
+        assert!(
+            (locus[0].re + 1.0).abs() < 1e-4 && locus[0].im.abs() < 1e-4,
+            "{:?}",
+            locus[0]
+        );
+    }
+}
+
 /// Two-axis vehicle: cyclic_longitudinal -> accel_x and cyclic_lateral -> accel_y, each
 /// k_i/(s+1)^3, mixed by a rotation R (outputs) so each input moves both accelerations.
 fn cyclic_vehicle(k: [f64; 2], angle: f64) -> StateSpace {

@@ -27,9 +27,20 @@ fn settings(g: f64) -> LoopSettings {
     }
 }
 
+/// The Mayo 1989 heave -> collective pilot: its critical mode is the classic 3.5 Hz bounce
+/// (the full default pilot's is a 1.1 Hz torso-rocking coupling, docs/closed_loop.md, which
+/// grows too slowly for a 6 s check).
+fn mayo() -> StateSpace {
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/pilot-default-mayo1989.json"
+    );
+    biopilot::model_file::ModelFile::load(p).unwrap().model
+}
+
 fn critical() -> (f64, f64) {
     let v = default_vehicle().unwrap().model;
-    let m = axis_margin(&v, &pilot(), &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
+    let m = axis_margin(&v, &mayo(), &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
     (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap())
 }
 
@@ -62,8 +73,9 @@ fn rev_average(y: &[f64], w: usize) -> Vec<f64> {
 
 #[test]
 fn nonlinear_coupled_run_matches_the_coupled_linearization() {
-    // At G = 1 the loop is close to critical (bounce damping ~1 %), which magnifies the small
-    // differences between the azimuth-averaged linearization and the periodic nonlinear model.
+    // Default (full) pilot: the loop is unstable above G = 0.44 (a 1.1 Hz mode, damping -0.03
+    // at 0.5, -0.14 at 1), which magnifies the small differences between the azimuth-averaged
+    // linearization and the periodic nonlinear model over the 3 s compared.
     for (g, tol) in [(0.0, 0.02), (0.5, 0.02), (1.0, 0.1)] {
         compare(g, tol);
     }
@@ -136,7 +148,7 @@ fn bounce_decays_below_and_grows_to_a_bounded_cycle_above_the_critical_gearing()
     let (gc, fc) = critical();
     eprintln!("critical collective gearing {gc} at {fc} Hz");
     let sc: Scenario = "bounce".parse().unwrap();
-    let below = closed_loop::run(vehicle(), &pilot(), settings(0.8 * gc), &sc, 6.0, 1).unwrap();
+    let below = closed_loop::run(vehicle(), &mayo(), settings(0.8 * gc), &sc, 6.0, 1).unwrap();
     assert!(below.stopped.is_none());
     let (b0, b1) = (peak(&below, 0.7, 1.7), peak(&below, 5.0, 6.0));
     eprintln!("below: first {b0}, last {b1}");
@@ -144,7 +156,7 @@ fn bounce_decays_below_and_grows_to_a_bounded_cycle_above_the_critical_gearing()
         b1 < 0.5 * b0,
         "below critical the bounce must decay: {b0} -> {b1}"
     );
-    let above = closed_loop::run(vehicle(), &pilot(), settings(1.25 * gc), &sc, 6.0, 1).unwrap();
+    let above = closed_loop::run(vehicle(), &mayo(), settings(1.25 * gc), &sc, 6.0, 1).unwrap();
     let (a0, a1) = (peak(&above, 0.7, 1.7), peak(&above, 5.0, 6.0));
     eprintln!("above: first {a0}, last {a1}, stopped {:?}", above.stopped);
     assert!(

@@ -70,12 +70,60 @@ pub fn parse_gearings(s: &str) -> Result<Vec<f64>> {
         if !(2..=10_000).contains(&n) || b <= a {
             bail!("'{s}': need STOP > START and 2 <= N <= 10000");
         }
-        return Ok((0..n)
-            .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-            .collect());
+        return Ok(linspace(a, b, n));
     }
     if parts.len() != 1 {
         bail!("'{s}': expected START:STOP:N or a comma-separated list");
     }
     s.split(',').map(parse).collect()
+}
+
+/// n >= 2 points from a to b inclusive: a + i (b - a) / (n - 1), both endpoints exact (the
+/// last one otherwise can round past STOP). (The `bounce --gearing 0:3:7` error
+/// "gearing -5.6e-17" came from the root-locus continuation, fixed in `track_mode`.)
+fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    let h = (b - a) / (n - 1) as f64;
+    (0..n)
+        .map(|i| match i {
+            0 => a,
+            _ if i == n - 1 => b,
+            _ => a + i as f64 * h,
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linspace_is_exact_at_the_ends_and_never_below_start() {
+        for (a, b, n) in [
+            (0.0, 3.0, 7),
+            (0.0, 1.0, 11),
+            (0.1, 0.7, 13),
+            (0.0, 3.0, 31),
+        ] {
+            let v = parse_gearings(&format!("{a}:{b}:{n}")).unwrap();
+            assert_eq!(v.len(), n);
+            assert_eq!((v[0], v[n - 1]), (a, b));
+            let h = (b - a) / (n - 1) as f64;
+            for (i, x) in v.iter().enumerate() {
+                assert!(*x >= a && *x <= b, "{x} outside [{a}, {b}]");
+                assert!((x - (a + i as f64 * h)).abs() <= 4.0 * f64::EPSILON * b);
+            }
+        }
+        // The reported case: 0:3:7 is exactly 0, 0.5, ..., 3 (halves are representable).
+        assert_eq!(
+            parse_gearings("0:3:7").unwrap(),
+            vec![0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+        );
+    }
+
+    #[test]
+    fn bad_ranges_are_errors() {
+        for s in ["3:1:5", "0:1:1", "0:1:x", "-1:1:3", "0:nan:3", "1:2"] {
+            assert!(parse_gearings(s).is_err(), "{s}");
+        }
+    }
 }

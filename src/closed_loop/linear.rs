@@ -278,7 +278,15 @@ pub fn track_mode(
             let target = gearings[i];
             let n = ((target - g_now).abs() / max_step).ceil() as usize;
             for s in 1..=n {
-                let gs = g_now + (target - g_now) * s as f64 / n as f64;
+                // Convex combination of two gearings >= 0, the last step exactly on the
+                // target: `g_now + (target - g_now) * s / n` rounded to -5.6e-17 on the way
+                // down to 0 (`bounce --gearing 0:3:7`), which the gearing check rejects.
+                let t = s as f64 / n as f64;
+                let gs = if s == n {
+                    target
+                } else {
+                    g_now * (1.0 - t) + target * t
+                };
                 let ps = poles_at(vehicle, pilot, g, axis_index, gs)?;
                 if let Some(p) = nearest(&ps, cur.re, cur.im) {
                     cur = *p;
