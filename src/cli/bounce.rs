@@ -37,6 +37,10 @@ pub struct BounceArgs {
     /// Duration of each confirmation run, s
     #[arg(long, default_value_t = 6.0)]
     pub duration: f64,
+    /// Also track the branch that crosses at the phase crossover nearest this frequency, Hz
+    /// (e.g. 4 for the 2-5 Hz bounce when another mode is critical first)
+    #[arg(long)]
+    pub branch_hz: Option<f64>,
     /// Write the root locus (frequency and damping against gearing) as .svg or .png
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -85,6 +89,24 @@ pub fn run(a: &BounceArgs) -> Result<()> {
         }
         _ => Vec::new(),
     };
+    // The extra branch: (critical gearing, frequency) of the crossover nearest branch_hz.
+    let branch = match a.branch_hz {
+        Some(fb) => {
+            anyhow::ensure!(fb.is_finite() && fb > 0.0, "--branch-hz {fb}: must be > 0");
+            let c = m
+                .crossovers_hz
+                .iter()
+                .zip(&m.crossover_gearings)
+                .filter(|(f, _)| **f >= BAND_HZ.0 && **f <= BAND_HZ.1)
+                .min_by(|x, y| (x.0 - fb).abs().total_cmp(&(y.0 - fb).abs()))
+                .map(|(f, k)| (*k, *f))
+                .with_context(|| format!("no phase crossover in the band near {fb} Hz"))?;
+            let step = (c.0 / 20.0).max(0.01);
+            let l = track_mode(&vehicle, &pilot, &g, 0, c, &gs, step)?;
+            Some((c, l))
+        }
+        None => None,
+    };
     let mut confirm = Vec::new();
     if !a.confirm.is_empty() {
         let gc = m
@@ -110,21 +132,26 @@ pub fn run(a: &BounceArgs) -> Result<()> {
     if let Some(p) = &a.plot {
         if locus.len() >= 2 {
             let x: Vec<f64> = locus.iter().map(|l| l.gearing).collect();
+            let mut names = vec![match m.critical_freq_hz {
+                Some(f) => format!("critical mode (crosses at {f:.2} Hz)"),
+                None => "critical mode".to_string(),
+            }];
+            let mut fr = vec![locus.iter().map(|l| l.freq_hz).collect::<Vec<f64>>()];
+            let mut dm = vec![locus.iter().map(|l| l.damping).collect::<Vec<f64>>()];
+            if let Some(((_, fb), bl)) = &branch {
+                names.push(format!("branch crossing at {fb:.2} Hz"));
+                fr.push(bl.iter().map(|l| l.freq_hz).collect());
+                dm.push(bl.iter().map(|l| l.damping).collect());
+            }
             panels_plot(
                 p,
                 &format!("Collective bounce root locus ({pname})"),
                 "Collective gearing G / nominal",
                 &x,
-                &["bounce mode".to_string()],
+                &names,
                 &[
-                    (
-                        "Frequency [Hz]".into(),
-                        vec![locus.iter().map(|l| l.freq_hz).collect()],
-                    ),
-                    (
-                        "Damping ratio [-]".into(),
-                        vec![locus.iter().map(|l| l.damping).collect()],
-                    ),
+                    ("Frequency [Hz]".into(), fr),
+                    ("Damping ratio [-]".into(), dm),
                 ],
             )?;
             eprintln!("wrote {}", p.display());
@@ -134,6 +161,9 @@ pub fn run(a: &BounceArgs) -> Result<()> {
         return print_json(&json!({
             "pilot": pname, "vehicle": vname, "band_hz": [BAND_HZ.0, BAND_HZ.1],
             "margin": m, "locus": locus, "confirm": confirm,
+            "branch": branch.as_ref().map(|((k, f), l)| json!({
+                "critical_gearing": k, "critical_freq_hz": f, "locus": l,
+            })),
         }));
     }
     println!("pilot   {pname}\nvehicle {vname}");
@@ -158,6 +188,22 @@ pub fn run(a: &BounceArgs) -> Result<()> {
             "gearing", "freq [Hz]", "damping", "Re [1/s]"
         );
         for l in &locus {
+            println!(
+                "{:>10} {:>12} {:>12} {:>12}",
+                num(l.gearing),
+                num(l.freq_hz),
+                num(l.damping),
+                num(l.re)
+            );
+        }
+    }
+    if let Some(((k, f), bl)) = &branch {
+        println!(
+            "branch crossing at {} Hz: critical collective gearing {}",
+            num(*f),
+            num(*k)
+        );
+        for l in bl {
             println!(
                 "{:>10} {:>12} {:>12} {:>12}",
                 num(l.gearing),

@@ -24,6 +24,10 @@ pub struct SimArgs {
     /// START:STOP:N) run one simulation each; 0 = inceptor motion not fed back (baseline)
     #[arg(long, default_value = "1")]
     pub gearing: String,
+    /// Hold the collective gearing at this value in every run (e.g. 0: the collective
+    /// motion not fed back while the cyclic gearing varies)
+    #[arg(long)]
+    pub collective_gearing: Option<f64>,
     /// Simulated time, s
     #[arg(long, default_value_t = 5.0)]
     pub duration: f64,
@@ -50,10 +54,20 @@ pub fn run(a: &SimArgs) -> Result<()> {
     let (pname, pilot) = pilot_model(&a.pilot)?;
     let tv = TrimmedVehicle::new(Params::default(), 0.0)?;
     let mut runs = Vec::with_capacity(gs.len());
+    if let Some(c) = a.collective_gearing {
+        anyhow::ensure!(
+            c.is_finite() && c >= 0.0,
+            "--collective-gearing {c}: must be finite and >= 0"
+        );
+    }
     for &g in &gs {
+        let mut gearing = [g; 4];
+        if let Some(c) = a.collective_gearing {
+            gearing[0] = c;
+        }
         let st = LoopSettings {
             dt: a.dt,
-            gearing: [g; 4],
+            gearing,
             ..Default::default()
         };
         runs.push(closed_loop::run(&tv, &pilot, st, &sc, a.duration, a.every)?);
