@@ -166,3 +166,65 @@ fn bad_input_is_a_clear_error() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn bounce_branch_tracks_the_crossover_nearest_the_requested_frequency() {
+    let lib = axis_margin(
+        &default_vehicle().unwrap().model,
+        &default_pilot().model,
+        &[1.0; 4],
+        "collective",
+        (1.0, 20.0),
+    )
+    .unwrap();
+    // The library's phase crossover in the band nearest 4 Hz, and its gearing.
+    let (f, k) = lib
+        .crossovers_hz
+        .iter()
+        .zip(&lib.crossover_gearings)
+        .filter(|(f, _)| (1.0..=20.0).contains(*f))
+        .min_by(|a, b| (a.0 - 4.0).abs().total_cmp(&(b.0 - 4.0).abs()))
+        .map(|(f, k)| (*f, *k))
+        .unwrap();
+    let gs = format!("{},{}", 0.9 * k, 1.1 * k);
+    let (code, out, err) = run(&["bounce", "--gearing", &gs, "--branch-hz", "4", "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let b = &v["branch"];
+    assert_eq!(b["critical_freq_hz"].as_f64(), Some(f));
+    assert_eq!(b["critical_gearing"].as_f64(), Some(k));
+    let l = b["locus"].as_array().unwrap();
+    assert!(l[0]["damping"].as_f64().unwrap() > 0.0, "{}", l[0]);
+    assert!(l[1]["damping"].as_f64().unwrap() < 0.0, "{}", l[1]);
+}
+
+#[test]
+fn sim_collective_gearing_holds_the_collective_axis() {
+    let (code, out, err) = run(&[
+        "sim",
+        "--scenario",
+        "roll-doublet",
+        "--gearing",
+        "0.5,1",
+        "--collective-gearing",
+        "0",
+        "--duration",
+        "0.05",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let g: Vec<Vec<f64>> = v["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| serde_json::from_value(r["gearing"].clone()).unwrap())
+        .collect();
+    assert_eq!(g, vec![vec![0.0, 0.5, 0.5, 0.5], vec![0.0, 1.0, 1.0, 1.0]]);
+    let (code, _, err) = run(&["sim", "--scenario", "bounce", "--collective-gearing=-1"]);
+    assert_eq!(code, Some(1));
+    assert!(
+        err.contains("collective-gearing") && !err.contains("panicked"),
+        "{err}"
+    );
+}
