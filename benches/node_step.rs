@@ -1,6 +1,6 @@
 //! pilot_node step time: validation + hold + one discrete step + clamping
-//! (`PilotCore::accept` + `step`), for the embedded Mayo 1989 model (3 states,
-//! ZOH at 1 kHz) and a 64-state, 6-input, 3-output model, each with the
+//! (`PilotCore::accept` + `step`), for the embedded default pilot model (the
+//! reduced full pilot, ZOH at 1 kHz) and a 64-state, 6-input, 3-output model, each with the
 //! kernel the node picks (modal: the eigenbasis is well conditioned) and with
 //! the dense fallback kernel forced. Target < 1 us.
 //! Run with `cargo bench --bench node_step`.
@@ -95,20 +95,11 @@ fn benches(c: &mut Criterion) {
     let embedded = discretize(&default_model::load().model, 0.001, Discretization::Zoh).unwrap();
     let big = model_64();
     let (auto, dense) = (KernelChoice::Auto, KernelChoice::Dense);
-    bench_core(
-        c,
-        "pilot_step/embedded_mayo1989_3_states_modal",
-        &embedded,
-        auto,
-        "modal",
-    );
-    bench_core(
-        c,
-        "pilot_step/embedded_mayo1989_3_states_dense",
-        &embedded,
-        dense,
-        "dense",
-    );
+    let n = embedded.n_states();
+    let modal_name = format!("pilot_step/embedded_default_{n}_states_modal");
+    let dense_name = format!("pilot_step/embedded_default_{n}_states_dense");
+    bench_core(c, &modal_name, &embedded, auto, "modal");
+    bench_core(c, &dense_name, &embedded, dense, "dense");
     bench_core(
         c,
         "pilot_step/64_states_6_in_3_out_modal",
