@@ -97,7 +97,7 @@ fn exercise(core: PilotCore, label: &str) {
         while out_c.pop().is_ok() {}
     }
     assert_eq!(violation_count(), 0, "{label}: the step allocated");
-    assert!(lp.core.counters().late >= 200);
+    assert!(lp.core.counters().input.late >= 200);
     assert!(wake.drain());
 }
 

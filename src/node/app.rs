@@ -4,17 +4,14 @@ use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
 use std::sync::Arc;
 use std::time::Duration;
 
-use ros2_client::{
-    Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions, ParameterValue,
-};
+use ros2_client::ParameterValue;
 use tokio::sync::watch;
 
+use super::dds_setup::{dds_err, publisher, shutdown_signal, start_node, subscription};
 use super::diagnostics::Diagnostics;
 use super::io::{input_task, OutputTask};
 use super::lockstep_io::lockstep_task;
-use super::messages::{
-    AccelStamped, DiagnosticArray, Header, InceptorDeflection, PaoMargin, RosType, Time,
-};
+use super::messages::{AccelStamped, DiagnosticArray, Header, InceptorDeflection, PaoMargin, Time};
 use super::params::{self, Mode, NodeParams};
 use super::ros_args::{self, resolve_topic, RosArgs};
 use super::step::{CoreConfig, PilotCore, ACCEL_CHANNELS, INCEPTOR_OUTPUTS};
@@ -233,23 +230,6 @@ fn param_values(p: &NodeParams, model_name: &str) -> Vec<(&'static str, Paramete
     ]
 }
 
-fn domain_id() -> Result<u16, String> {
-    match std::env::var("ROS_DOMAIN_ID") {
-        Err(_) => Ok(0),
-        Ok(s) if s.trim().is_empty() => Ok(0),
-        Ok(s) => s
-            .trim()
-            .parse::<u16>()
-            .ok()
-            .filter(|d| *d <= 232)
-            .ok_or_else(|| format!("ROS_DOMAIN_ID must be 0..=232, got \"{s}\"")),
-    }
-}
-
-fn dds_err(what: &str, e: impl std::fmt::Debug) -> String {
-    format!("DDS: cannot create {what}: {e:?}")
-}
-
 /// Runs the node until SIGINT/SIGTERM. Returns the process exit code.
 pub fn run(argv: &[String]) -> i32 {
     let s = match setup(argv) {
@@ -301,87 +281,27 @@ fn run_node(s: Setup) -> Result<(), String> {
 async fn run_async(s: Setup) -> Result<(), String> {
     let p = s.params.clone();
     let fq_name = s.fq_name();
-    let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?))
-        .map_err(|e| dds_err("the DDS participant", e))?;
     let declared = param_values(&p, &s.model.name);
-    let fixed: std::collections::BTreeMap<String, String> = declared
-        .iter()
-        .map(|(k, v)| (k.to_string(), format!("{v:?}")))
-        .collect();
-    let mut options = NodeOptions::new()
-        .enable_rosout(true)
-        .start_parameter_services(true)
-        // Values are fixed at start-up (the step core was built from them):
-        // only the start values pass, so `ros2 param set` gets a clear refusal.
-        .parameter_validator(Box::new(move |name, value| {
-            if name == "use_sim_time" || fixed.get(name) == Some(&format!("{value:?}")) {
-                Ok(())
-            } else {
-                Err(format!(
-                    "pilot_node parameters are read-only after start-up ({name}); restart the \
-                     node with --ros-args -p {name}:=VALUE"
-                ))
-            }
-        }));
-    for (name, v) in declared {
-        options = options.declare_parameter(name, v);
-    }
-    let node_name = NodeName::new(&s.namespace, &s.node_name)
-        .map_err(|e| format!("node name {fq_name}: {e:?}"))?;
-    let mut node = context
-        .new_node(node_name, options)
-        .map_err(|e| dds_err("the node", e))?;
-
-    let name = |t: &str| Name::parse(t).map_err(|e| format!("topic {t}: {e:?}"));
-    let type_name = |pkg: &str, ty: &str| MessageTypeName::new(pkg, ty);
+    let mut node = start_node("pilot_node", &s.namespace, &s.node_name, declared)?;
     let in_qos = qos::profile(p.input_reliability, p.input_depth);
     let out_qos = qos::profile(p.output_reliability, p.output_depth);
-    let in_topic = node
-        .create_topic(
-            &name(&s.input_topic)?,
-            type_name(AccelStamped::PACKAGE, AccelStamped::NAME),
-            &in_qos,
-        )
-        .map_err(|e| dds_err("the input topic", e))?;
-    let out_topic = node
-        .create_topic(
-            &name(&s.output_topic)?,
-            type_name(InceptorDeflection::PACKAGE, InceptorDeflection::NAME),
-            &out_qos,
-        )
-        .map_err(|e| dds_err("the output topic", e))?;
-    let diag_topic = node
-        .create_topic(
-            &name(&s.diagnostics_topic)?,
-            type_name(DiagnosticArray::PACKAGE, DiagnosticArray::NAME),
-            &qos::diagnostics(),
-        )
-        .map_err(|e| dds_err("the diagnostics topic", e))?;
-    let sub = node
-        .create_subscription::<AccelStamped>(&in_topic, Some(in_qos))
-        .map_err(|e| dds_err("the input subscription", e))?;
-    let inceptors = node
-        .create_publisher::<InceptorDeflection>(&out_topic, Some(out_qos))
-        .map_err(|e| dds_err("the output publisher", e))?;
-    let diagnostics = node
-        .create_publisher::<DiagnosticArray>(&diag_topic, Some(qos::diagnostics()))
-        .map_err(|e| dds_err("the diagnostics publisher", e))?;
+    let sub = subscription::<AccelStamped>(&mut node, &s.input_topic, in_qos, "input")?;
+    let inceptors = publisher::<InceptorDeflection>(&mut node, &s.output_topic, out_qos, "output")?;
+    let diagnostics = publisher::<DiagnosticArray>(
+        &mut node,
+        &s.diagnostics_topic,
+        qos::diagnostics(),
+        "diagnostics",
+    )?;
     // Model-based PAO margins: constant for the node's life, republished every period so a
     // late subscriber sees them (issue 8; the online estimate is not wired yet).
     let pao_publisher = match &s.pao {
-        Some(_) => {
-            let t = node
-                .create_topic(
-                    &name(&s.pao_topic)?,
-                    type_name(PaoMargin::PACKAGE, PaoMargin::NAME),
-                    &qos::diagnostics(),
-                )
-                .map_err(|e| dds_err("the PAO margin topic", e))?;
-            Some(
-                node.create_publisher::<PaoMargin>(&t, Some(qos::diagnostics()))
-                    .map_err(|e| dds_err("the PAO margin publisher", e))?,
-            )
-        }
+        Some(_) => Some(publisher::<PaoMargin>(
+            &mut node,
+            &s.pao_topic,
+            qos::diagnostics(),
+            "PAO margin",
+        )?),
         None => None,
     };
     let spinner = node.spinner().map_err(|e| dds_err("the spinner", e))?;
@@ -466,20 +386,6 @@ async fn run_async(s: Setup) -> Result<(), String> {
             }
         }
     };
-    let signals = async {
-        use tokio::signal::unix::{signal, SignalKind};
-        let (mut int, mut term) = match (
-            signal(SignalKind::interrupt()),
-            signal(SignalKind::terminate()),
-        ) {
-            (Ok(i), Ok(t)) => (i, t),
-            _ => return "signal handlers unavailable",
-        };
-        tokio::select! {
-            _ = int.recv() => "SIGINT",
-            _ = term.recv() => "SIGTERM",
-        }
-    };
     let pao_entries = s.pao.clone().unwrap_or_default();
     let mut pao_stop = stop_rx.clone();
     let pao_task = async {
@@ -504,7 +410,7 @@ async fn run_async(s: Setup) -> Result<(), String> {
     };
     note!("pilot_node: running (Ctrl-C to stop)");
     let ((diag, snap), _, why) = tokio::join!(work, pao_task, async {
-        let why = signals.await;
+        let why = shutdown_signal().await;
         let _ = stop_tx.send(true);
         why
     });

@@ -13,6 +13,8 @@ use tokio::io::unix::AsyncFd;
 use tokio::sync::watch;
 
 use super::diagnostics::{Diagnostics, Snapshot};
+use super::input_hold::Stamped;
+use super::loop_telemetry::LoopStats;
 use super::messages::{
     AccelStamped, DiagnosticArray, DiagnosticStatus, Header, InceptorDeflection, Time,
 };
@@ -20,40 +22,62 @@ use super::step::Sample;
 use super::step_loop::{EventFd, SharedStats, StepRecord};
 use super::timing;
 
-/// Input-side counters of the DDS task (mirrored into [`SharedStats`]).
+/// Input-side counters of a DDS input task (mirrored into its [`LoopStats`]).
 #[derive(Debug, Default)]
 pub struct InputCounters {
     dropped: u64,
     decode_errors: u64,
 }
 
-/// Turns one received message into a [`Sample`] (stamped with its arrival
-/// time) and pushes it into the input ring; a full ring or a message that
-/// failed to deserialize is counted. The same code feeds the step thread
-/// (wall) and the inline lockstep step, so acceptance is identical.
-pub fn hand_over<I, E>(
-    item: Result<(AccelStamped, I), E>,
-    ring: &mut Producer<Sample>,
-    stats: &SharedStats,
+/// Turns one received message into a [`Stamped`] sample (`sample` gives its stamp and
+/// channels; the arrival time is added) and pushes it into the input ring; a full ring or a
+/// message that failed to deserialize is counted. Both nodes' input tasks and the inline
+/// lockstep step use it, so acceptance is identical everywhere. Returns true if pushed.
+pub fn hand_over<M, I, E, const N: usize>(
+    item: Result<(M, I), E>,
+    sample: impl FnOnce(&M) -> (i64, [f64; N]),
+    ring: &mut Producer<Stamped<N>>,
+    stats: &LoopStats,
     counters: &mut InputCounters,
-) {
+) -> bool {
     match item {
         Ok((msg, _info)) => {
-            let s = Sample {
-                stamp_ns: msg.header.stamp.to_nanos(),
-                values: msg.channels(),
+            let (stamp_ns, values) = sample(&msg);
+            let s = Stamped {
+                stamp_ns,
+                values,
                 received_mono_ns: timing::monotonic_ns(),
             };
             if ring.push(s).is_err() {
                 counters.dropped += 1;
                 stats.input_dropped.store(counters.dropped, Relaxed);
+                return false;
             }
+            true
         }
         Err(_) => {
             counters.decode_errors += 1;
             stats.decode_errors.store(counters.decode_errors, Relaxed);
+            false
         }
     }
+}
+
+/// The stamp and channels of an acceleration message.
+pub fn accel_sample(msg: &AccelStamped) -> (i64, [f64; 6]) {
+    (msg.header.stamp.to_nanos(), msg.channels())
+}
+
+/// The step's eventfd registered with tokio, for an output task to await
+/// (`who` names the node in the error).
+pub fn async_wake(wake: &EventFd, who: &str) -> Result<AsyncFd<EventFd>, String> {
+    let fd = wake
+        .try_clone()
+        .map_err(|e| format!("{who}: cannot duplicate the step eventfd: {e}"))?;
+    // SAFETY: the AsyncFd owns the descriptor (OwnedFd inside EventFd), so
+    // it stays open for as long as it is registered.
+    unsafe { AsyncFd::register(fd) }
+        .map_err(|e| format!("{who}: cannot poll the step eventfd: {e}"))
 }
 
 /// Wall mode: receives AccelStamped and pushes samples into the input ring
@@ -70,7 +94,7 @@ pub async fn input_task(
         tokio::select! {
             item = stream.next() => {
                 let Some(item) = item else { return };
-                hand_over(item, &mut ring, &stats, &mut counters);
+                hand_over(item, accel_sample, &mut ring, &stats.counts, &mut counters);
             }
             _ = stop.changed() => return,
         }
@@ -144,19 +168,10 @@ impl OutputTask<'_> {
     /// Wall mode: runs until `stop` changes, woken by the step thread's
     /// eventfd; returns the diagnostics for the summary.
     pub async fn run(mut self, mut stop: watch::Receiver<bool>) -> (Diagnostics, Snapshot) {
-        let fd = match self.wake.try_clone() {
-            Ok(fd) => fd,
-            Err(e) => {
-                note!("pilot_node: cannot duplicate the step eventfd: {e}");
-                return (self.diag, Snapshot::default());
-            }
-        };
-        // SAFETY: the AsyncFd owns the descriptor (OwnedFd inside EventFd), so
-        // it stays open for as long as it is registered.
-        let wake = match unsafe { AsyncFd::register(fd) } {
+        let wake = match async_wake(&self.wake, "pilot_node") {
             Ok(w) => w,
             Err(e) => {
-                note!("pilot_node: cannot poll the step eventfd: {e}");
+                note!("{e}");
                 return (self.diag, Snapshot::default());
             }
         };

@@ -19,7 +19,7 @@ use rtrb::Producer;
 use tokio::sync::watch;
 
 use super::diagnostics::{Diagnostics, Snapshot};
-use super::io::{hand_over, InputCounters, OutputTask};
+use super::io::{accel_sample, hand_over, InputCounters, OutputTask};
 use super::messages::AccelStamped;
 use super::step::Sample;
 use super::step_loop::StepLoop;
@@ -45,7 +45,13 @@ pub async fn lockstep_task(
                     input_open = false;
                     continue;
                 };
-                hand_over(item, &mut ring, &step.stats, &mut counters);
+                hand_over(
+                    item,
+                    accel_sample,
+                    &mut ring,
+                    &step.stats.counts,
+                    &mut counters,
+                );
                 step.lockstep_iteration();
                 out.publish_records(&mut publish_errors).await;
             }

@@ -16,11 +16,14 @@ macro_rules! note {
 }
 
 pub mod app;
+pub mod dds_setup;
 pub mod default_model;
 pub mod diagnostics;
 pub mod discretize_model;
+pub mod input_hold;
 pub mod io;
 pub mod lockstep_io;
+pub mod loop_telemetry;
 pub mod messages;
 pub mod modal_form;
 pub mod pao_monitor;

@@ -6,6 +6,8 @@
 //! `step` touch only preallocated buffers.
 use thiserror::Error;
 
+pub use super::input_hold::Reject;
+use super::input_hold::{HoldCounters, InputHold, Stamped};
 use super::modal_form::modal_form;
 use super::step_kernel::{DenseKernel, ModalKernel};
 use crate::lti::{StateSpace, TimeDomain};
@@ -24,51 +26,20 @@ pub const ACCEL_CHANNELS: [&str; 6] = [
 /// The three inceptor fields of `InceptorDeflection`, in message order.
 pub const INCEPTOR_OUTPUTS: [&str; 3] = ["collective", "cyclic_longitudinal", "cyclic_lateral"];
 
-/// One acceleration sample as handed from the DDS task to the step thread.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
-    /// `header.stamp` of the message, ns since the epoch of its clock.
-    pub stamp_ns: i64,
-    /// The six channels in [`ACCEL_CHANNELS`] order.
-    pub values: [f64; 6],
-    /// CLOCK_MONOTONIC time at which the DDS task received it, ns.
-    pub received_mono_ns: u64,
-}
+/// One acceleration sample as handed from the DDS task to the step (the six channels in
+/// [`ACCEL_CHANNELS`] order).
+pub type Sample = Stamped<6>;
 
-/// Why a sample was rejected. Each reason has its own counter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Reject {
-    /// A NaN or infinite channel.
-    NonFinite,
-    /// A channel whose magnitude exceeds `max_input`.
-    OverLimit,
-    /// The same stamp as the last accepted sample.
-    Duplicate,
-    /// A stamp older than the last accepted sample (out of order / stale).
-    Late,
-}
-
-/// Rejection and event counters, owned by the core (plain integers: only the
-/// step thread writes them; the step loop publishes copies).
+/// Rejection and event counters of the core (the input hold's and the output's; plain
+/// integers: only the step writes them, the step loop publishes copies).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Counters {
-    pub accepted: u64,
-    pub nonfinite: u64,
-    pub over_limit: u64,
-    pub duplicate: u64,
-    pub late: u64,
-    /// Valid samples replaced by a newer one before any step used them (bursts, wall mode).
-    pub superseded: u64,
+    /// Acceptance and rejection of input samples.
+    pub input: HoldCounters,
     /// Outputs that hit an output limit.
     pub clamped: u64,
     /// Steps whose model output was not finite (state reset, output 0).
     pub nonfinite_output: u64,
-}
-
-impl Counters {
-    pub fn rejected(&self) -> u64 {
-        self.nonfinite + self.over_limit + self.duplicate + self.late
-    }
 }
 
 /// Static configuration of the core.
@@ -223,17 +194,9 @@ pub struct PilotCore {
     /// For each inceptor field, the model output that feeds it (None = 0).
     output_source: [Option<usize>; 3],
     u: Vec<f64>,
-    held: [f64; 6],
-    held_stamp_ns: i64,
-    held_received_mono_ns: u64,
-    held_fresh: bool,
-    have_sample: bool,
-    /// Steps since the last accepted sample (integer: no drift in the timeout test).
-    since_sample_steps: u64,
-    timeout_steps: u64,
-    decay_factor: f64,
-    decay_gain: f64,
-    counters: Counters,
+    hold: InputHold<6>,
+    clamped: u64,
+    nonfinite_output: u64,
     step_count: u64,
 }
 
@@ -260,9 +223,13 @@ impl PilotCore {
                 )))
             }
         };
-        positive("max_input", cfg.max_input)?;
-        positive("input_timeout_s", cfg.input_timeout_s)?;
-        positive("input_decay_tau_s", cfg.input_decay_tau_s)?;
+        let hold = InputHold::new(
+            cfg.max_input,
+            dt,
+            cfg.input_timeout_s,
+            cfg.input_decay_tau_s,
+        )
+        .map_err(CoreError::Config)?;
         for (name, v) in INCEPTOR_OUTPUTS.iter().zip(cfg.output_limits) {
             positive(&format!("{name}_limit"), v)?;
         }
@@ -285,22 +252,15 @@ impl PilotCore {
         }
         let stepper = DiscreteStepper::with_kernel(sys, choice)?;
         Ok(PilotCore {
-            timeout_steps: (cfg.input_timeout_s / dt).round().max(1.0) as u64,
-            decay_factor: (-dt / cfg.input_decay_tau_s).exp(),
             cfg,
             dt,
             u: vec![0.0; stepper.n_inputs()],
             stepper,
             input_channel,
             output_source,
-            held: [0.0; 6],
-            held_stamp_ns: 0,
-            held_received_mono_ns: 0,
-            held_fresh: false,
-            have_sample: false,
-            since_sample_steps: 0,
-            decay_gain: 1.0,
-            counters: Counters::default(),
+            hold,
+            clamped: 0,
+            nonfinite_output: 0,
             step_count: 0,
         })
     }
@@ -313,8 +273,12 @@ impl PilotCore {
         &self.stepper
     }
 
-    pub fn counters(&self) -> &Counters {
-        &self.counters
+    pub fn counters(&self) -> Counters {
+        Counters {
+            input: *self.hold.counters(),
+            clamped: self.clamped,
+            nonfinite_output: self.nonfinite_output,
+        }
     }
 
     pub fn steps(&self) -> u64 {
@@ -329,49 +293,7 @@ impl PilotCore {
     /// Validates a sample; a valid one replaces the held input. Rejected
     /// samples are counted and leave the state untouched.
     pub fn accept(&mut self, s: &Sample) -> Result<(), Reject> {
-        let verdict = self.check(s);
-        match verdict {
-            Err(Reject::NonFinite) => self.counters.nonfinite += 1,
-            Err(Reject::OverLimit) => self.counters.over_limit += 1,
-            Err(Reject::Duplicate) => self.counters.duplicate += 1,
-            Err(Reject::Late) => self.counters.late += 1,
-            Ok(()) => {
-                if self.held_fresh {
-                    self.counters.superseded += 1;
-                }
-                self.counters.accepted += 1;
-                self.held = s.values;
-                self.held_stamp_ns = s.stamp_ns;
-                self.held_received_mono_ns = s.received_mono_ns;
-                self.held_fresh = true;
-                self.have_sample = true;
-                self.since_sample_steps = 0;
-                self.decay_gain = 1.0;
-            }
-        }
-        verdict
-    }
-
-    fn check(&self, s: &Sample) -> Result<(), Reject> {
-        let mut over = false;
-        for v in s.values {
-            if !v.is_finite() {
-                return Err(Reject::NonFinite);
-            }
-            over |= v.abs() > self.cfg.max_input;
-        }
-        if over {
-            return Err(Reject::OverLimit);
-        }
-        if self.have_sample {
-            if s.stamp_ns == self.held_stamp_ns {
-                return Err(Reject::Duplicate);
-            }
-            if s.stamp_ns < self.held_stamp_ns {
-                return Err(Reject::Late);
-            }
-        }
-        Ok(())
+        self.hold.accept(s)
     }
 
     /// One model step on the held input. In wall mode (`decay` true) the
@@ -379,17 +301,9 @@ impl PilotCore {
     /// decays exponentially to zero; lockstep calls this once per accepted
     /// sample with `decay` false.
     pub fn step(&mut self, decay: bool) -> StepResult {
-        let timed_out = decay && self.have_sample && self.since_sample_steps > self.timeout_steps;
-        if timed_out {
-            self.decay_gain *= self.decay_factor;
-        }
-        let gain = if self.have_sample {
-            self.decay_gain
-        } else {
-            0.0
-        };
+        let held = self.hold.take(decay);
         for (uj, &ch) in self.u.iter_mut().zip(&self.input_channel) {
-            *uj = self.held[ch] * gain;
+            *uj = held.values[ch];
         }
         let y = self.stepper.step(&self.u);
         let mut out = [0.0; 3];
@@ -403,43 +317,29 @@ impl PilotCore {
         if !finite {
             // Only an unstable model can get here (inputs are finite and bounded):
             // restart from rest rather than publish garbage.
-            self.counters.nonfinite_output += 1;
+            self.nonfinite_output += 1;
             self.stepper.reset();
             out = [0.0; 3];
         }
         for (o, lim) in out.iter_mut().zip(self.cfg.output_limits) {
             if o.abs() > lim {
                 *o = o.clamp(-lim, lim);
-                self.counters.clamped += 1;
+                self.clamped += 1;
             }
-        }
-        let fresh = if self.held_fresh {
-            self.held_received_mono_ns
-        } else {
-            0
-        };
-        self.held_fresh = false;
-        let age = self.input_age_s();
-        if self.have_sample {
-            self.since_sample_steps = self.since_sample_steps.saturating_add(1);
         }
         self.step_count += 1;
         StepResult {
             inceptors: out,
-            input_stamp_ns: self.held_stamp_ns,
-            fresh_received_mono_ns: fresh,
-            input_age_s: age,
-            timed_out,
+            input_stamp_ns: held.stamp_ns,
+            fresh_received_mono_ns: held.fresh_received_mono_ns,
+            input_age_s: held.age_s,
+            timed_out: held.timed_out,
         }
     }
 
     /// Seconds since the last valid sample, in model time.
     pub fn input_age_s(&self) -> f64 {
-        if self.have_sample {
-            self.since_sample_steps as f64 * self.dt
-        } else {
-            f64::INFINITY
-        }
+        self.hold.age_s()
     }
 }
 
@@ -577,7 +477,7 @@ mod tests {
         let r = core.step(true);
         assert_eq!(r.inceptors[0], 0.02);
         assert_eq!(r.input_stamp_ns, 10);
-        let c = core.counters();
+        let c = core.counters().input;
         assert_eq!(
             (c.accepted, c.nonfinite, c.over_limit, c.duplicate, c.late),
             (1, 2, 1, 1, 1)
@@ -594,7 +494,7 @@ mod tests {
         }
         let r = core.step(true);
         assert_eq!(r.inceptors[0], 0.05);
-        assert_eq!(core.counters().superseded, 4);
+        assert_eq!(core.counters().input.superseded, 4);
         assert_eq!(r.fresh_received_mono_ns, 7);
         assert_eq!(core.step(true).fresh_received_mono_ns, 0);
     }

@@ -12,8 +12,9 @@ use std::sync::Arc;
 
 use rtrb::{Consumer, Producer};
 
+use super::loop_telemetry::{LoopStats, StepTiming};
 use super::step::{Counters, PilotCore, Sample};
-use super::timing::{self, Schedule};
+use super::timing;
 
 /// What one step produced, for the publisher and the diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,48 +24,23 @@ pub struct StepRecord {
     pub stamp_ns: i64,
     pub input_stamp_ns: i64,
     pub inceptors: [f64; 3],
-    /// Receive time of the sample if this step is the first to use it, else 0.
-    pub fresh_received_mono_ns: u64,
-    /// CLOCK_MONOTONIC at the start of the step.
-    pub started_mono_ns: u64,
-    /// Time the step (validation + model) took.
-    pub step_ns: u64,
-    /// Wake-up lateness against the deadline (wall), 0 in lockstep.
-    pub lateness_ns: u64,
+    pub timing: StepTiming,
     pub input_age_s: f64,
     pub timed_out: bool,
 }
 
-/// Counters shared with the I/O side. Only the step (thread) writes the core's
-/// copies; the DDS tasks write their own (`input_dropped`, `decode_errors`).
+/// Counters shared with the I/O side: the loop's (`loop_telemetry`), and the output's,
+/// which only this node has. Only the step writes the core's copies.
 #[derive(Debug, Default)]
 pub struct SharedStats {
-    pub accepted: AtomicU64,
-    pub nonfinite: AtomicU64,
-    pub over_limit: AtomicU64,
-    pub duplicate: AtomicU64,
-    pub late: AtomicU64,
-    pub superseded: AtomicU64,
+    pub counts: LoopStats,
     pub clamped: AtomicU64,
     pub nonfinite_output: AtomicU64,
-    pub overruns: AtomicU64,
-    pub steps: AtomicU64,
-    /// Step records lost because the output ring was full (publisher stalled).
-    pub output_dropped: AtomicU64,
-    /// Samples lost because the input ring was full (written by the DDS task).
-    pub input_dropped: AtomicU64,
-    /// Messages that failed to deserialize (written by the DDS task).
-    pub decode_errors: AtomicU64,
 }
 
 impl SharedStats {
-    fn store_core(&self, c: &Counters) {
-        self.accepted.store(c.accepted, Relaxed);
-        self.nonfinite.store(c.nonfinite, Relaxed);
-        self.over_limit.store(c.over_limit, Relaxed);
-        self.duplicate.store(c.duplicate, Relaxed);
-        self.late.store(c.late, Relaxed);
-        self.superseded.store(c.superseded, Relaxed);
+    fn store_core(&self, c: &Counters, steps: u64) {
+        self.counts.store_hold(&c.input, steps);
         self.clamped.store(c.clamped, Relaxed);
         self.nonfinite_output.store(c.nonfinite_output, Relaxed);
     }
@@ -122,7 +98,6 @@ pub struct StepLoop {
     pub stats: Arc<SharedStats>,
     /// Signalled after each step; only the wall publisher polls it.
     pub wake_publisher: EventFd,
-    overruns: u64,
     output_dropped: u64,
 }
 
@@ -140,7 +115,6 @@ impl StepLoop {
             output,
             stats,
             wake_publisher,
-            overruns: 0,
             output_dropped: 0,
         }
     }
@@ -149,11 +123,12 @@ impl StepLoop {
         if self.output.push(rec).is_err() {
             self.output_dropped += 1;
             self.stats
+                .counts
                 .output_dropped
                 .store(self.output_dropped, Relaxed);
         }
-        self.stats.store_core(self.core.counters());
-        self.stats.steps.store(self.core.steps(), Relaxed);
+        self.stats
+            .store_core(&self.core.counters(), self.core.steps());
         self.wake_publisher.signal();
     }
 
@@ -171,10 +146,12 @@ impl StepLoop {
             stamp_ns,
             input_stamp_ns: r.input_stamp_ns,
             inceptors: r.inceptors,
-            fresh_received_mono_ns: r.fresh_received_mono_ns,
-            started_mono_ns: wake_ns,
-            step_ns: done.saturating_sub(wake_ns),
-            lateness_ns: wake_ns.saturating_sub(deadline_ns),
+            timing: StepTiming {
+                fresh_received_mono_ns: r.fresh_received_mono_ns,
+                started_mono_ns: wake_ns,
+                step_ns: done.saturating_sub(wake_ns),
+                lateness_ns: wake_ns.saturating_sub(deadline_ns),
+            },
             input_age_s: r.input_age_s,
             timed_out: r.timed_out,
         });
@@ -187,7 +164,8 @@ impl StepLoop {
         while let Ok(s) = self.input.pop() {
             let t0 = timing::monotonic_ns();
             if self.core.accept(&s).is_err() {
-                self.stats.store_core(self.core.counters());
+                self.stats
+                    .store_core(&self.core.counters(), self.core.steps());
                 continue;
             }
             let r = self.core.step(false);
@@ -197,10 +175,12 @@ impl StepLoop {
                 stamp_ns: s.stamp_ns,
                 input_stamp_ns: s.stamp_ns,
                 inceptors: r.inceptors,
-                fresh_received_mono_ns: r.fresh_received_mono_ns,
-                started_mono_ns: t0,
-                step_ns: done.saturating_sub(t0),
-                lateness_ns: 0,
+                timing: StepTiming {
+                    fresh_received_mono_ns: r.fresh_received_mono_ns,
+                    started_mono_ns: t0,
+                    step_ns: done.saturating_sub(t0),
+                    lateness_ns: 0,
+                },
                 input_age_s: 0.0,
                 timed_out: false,
             });
@@ -209,25 +189,19 @@ impl StepLoop {
         steps
     }
 
-    fn count_overruns(&mut self, missed: u64) {
-        if missed > 0 {
-            self.overruns += missed;
-            self.stats.overruns.store(self.overruns, Relaxed);
-        }
-    }
-
     /// The wall loop, until `stop` is set. (Lockstep has no step thread:
     /// `lockstep_io` calls [`Self::lockstep_iteration`] on the I/O task.)
     pub fn run_wall(mut self, period_ns: u64, stop: Arc<AtomicBool>) {
-        let mut sched = Schedule::new(timing::monotonic_ns(), period_ns);
-        while !stop.load(Relaxed) {
-            let deadline = sched.next_deadline();
-            timing::sleep_until(deadline);
-            let wake = timing::monotonic_ns();
-            self.wall_iteration(deadline, wake, timing::realtime_ns());
-            let missed = sched.advance(timing::monotonic_ns());
-            self.count_overruns(missed);
-        }
+        let stats = self.stats.clone();
+        timing::run_fixed_rate(
+            period_ns,
+            &stop,
+            &stats.counts.overruns,
+            |deadline, wake| {
+                self.wall_iteration(deadline, wake, timing::realtime_ns());
+                true
+            },
+        );
     }
 }
 

@@ -87,6 +87,31 @@ impl Schedule {
     }
 }
 
+/// The fixed-rate loop both nodes' step threads run: sleep to each deadline, call
+/// `iteration(deadline_ns, wake_ns)` (CLOCK_MONOTONIC), count missed periods into
+/// `overruns`. Ends when `stop` is set or `iteration` returns false. Allocation-free.
+pub fn run_fixed_rate(
+    period_ns: u64,
+    stop: &std::sync::atomic::AtomicBool,
+    overruns: &std::sync::atomic::AtomicU64,
+    mut iteration: impl FnMut(u64, u64) -> bool,
+) {
+    use std::sync::atomic::Ordering::Relaxed;
+    let mut sched = Schedule::new(monotonic_ns(), period_ns);
+    while !stop.load(Relaxed) {
+        let deadline = sched.next_deadline();
+        sleep_until(deadline);
+        if !iteration(deadline, monotonic_ns()) {
+            break;
+        }
+        let missed = sched.advance(monotonic_ns());
+        if missed > 0 {
+            // Only the step thread writes this counter.
+            overruns.fetch_add(missed, Relaxed);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,9 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
 use std::sync::Arc;
 use std::time::Duration;
 
-use ros2_client::{
-    Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions, ParameterValue,
-};
+use ros2_client::ParameterValue;
 use tokio::sync::watch;
 
 use super::core::{CoreConfig, VehicleCore};
@@ -17,7 +15,8 @@ use super::io::{input_task, OutputTask};
 use super::note;
 use super::params::{self, PumaParams, SPECS};
 use super::step_loop::{PumaLoop, PumaStats};
-use crate::node::messages::{AccelStamped, DiagnosticArray, InceptorDeflection, RosType};
+use crate::node::dds_setup::{dds_err, publisher, shutdown_signal, start_node, subscription};
+use crate::node::messages::{AccelStamped, DiagnosticArray, InceptorDeflection};
 use crate::node::params::{Mode, Reliability};
 use crate::node::qos;
 use crate::node::ros_args::{self, resolve_topic, RosArgs};
@@ -240,23 +239,6 @@ fn param_values(p: &PumaParams) -> Vec<(&'static str, ParameterValue)> {
     ]
 }
 
-fn domain_id() -> Result<u16, String> {
-    match std::env::var("ROS_DOMAIN_ID") {
-        Err(_) => Ok(0),
-        Ok(s) if s.trim().is_empty() => Ok(0),
-        Ok(s) => s
-            .trim()
-            .parse::<u16>()
-            .ok()
-            .filter(|d| *d <= 232)
-            .ok_or_else(|| format!("ROS_DOMAIN_ID must be 0..=232, got \"{s}\"")),
-    }
-}
-
-fn dds_err(what: &str, e: impl std::fmt::Debug) -> String {
-    format!("DDS: cannot create {what}: {e:?}")
-}
-
 fn print_usage() {
     use std::io::Write as _;
     let _ = writeln!(std::io::stdout(), "{USAGE}");
@@ -302,69 +284,19 @@ async fn run_async(s: Setup) -> Result<(), String> {
     let p = s.params.clone();
     let fq_name = s.fq_name();
     let config = config_values(&s);
-    let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?))
-        .map_err(|e| dds_err("the DDS participant", e))?;
     let declared = param_values(&p);
     debug_assert_eq!(declared.len(), SPECS.len());
-    let fixed: std::collections::BTreeMap<String, String> = declared
-        .iter()
-        .map(|(k, v)| (k.to_string(), format!("{v:?}")))
-        .collect();
-    let mut options = NodeOptions::new()
-        .enable_rosout(true)
-        .start_parameter_services(true)
-        .parameter_validator(Box::new(move |name, value| {
-            if name == "use_sim_time" || fixed.get(name) == Some(&format!("{value:?}")) {
-                Ok(())
-            } else {
-                Err(format!(
-                    "puma_node parameters are read-only after start-up ({name}); restart the \
-                     node with --ros-args -p {name}:=VALUE"
-                ))
-            }
-        }));
-    for (name, v) in declared {
-        options = options.declare_parameter(name, v);
-    }
-    let node_name = NodeName::new(&s.namespace, &s.node_name)
-        .map_err(|e| format!("node name {fq_name}: {e:?}"))?;
-    let mut node = context
-        .new_node(node_name, options)
-        .map_err(|e| dds_err("the node", e))?;
-
-    let name = |t: &str| Name::parse(t).map_err(|e| format!("topic {t}: {e:?}"));
+    let mut node = start_node("puma_node", &s.namespace, &s.node_name, declared)?;
     let in_qos = qos::profile(p.input_reliability, p.input_depth);
     let out_qos = qos::profile(p.output_reliability, p.output_depth);
-    let in_topic = node
-        .create_topic(
-            &name(&s.input_topic)?,
-            MessageTypeName::new(InceptorDeflection::PACKAGE, InceptorDeflection::NAME),
-            &in_qos,
-        )
-        .map_err(|e| dds_err("the input topic", e))?;
-    let out_topic = node
-        .create_topic(
-            &name(&s.output_topic)?,
-            MessageTypeName::new(AccelStamped::PACKAGE, AccelStamped::NAME),
-            &out_qos,
-        )
-        .map_err(|e| dds_err("the output topic", e))?;
-    let diag_topic = node
-        .create_topic(
-            &name(&s.diagnostics_topic)?,
-            MessageTypeName::new(DiagnosticArray::PACKAGE, DiagnosticArray::NAME),
-            &qos::diagnostics(),
-        )
-        .map_err(|e| dds_err("the diagnostics topic", e))?;
-    let sub = node
-        .create_subscription::<InceptorDeflection>(&in_topic, Some(in_qos))
-        .map_err(|e| dds_err("the input subscription", e))?;
-    let accel = node
-        .create_publisher::<AccelStamped>(&out_topic, Some(out_qos))
-        .map_err(|e| dds_err("the output publisher", e))?;
-    let diagnostics = node
-        .create_publisher::<DiagnosticArray>(&diag_topic, Some(qos::diagnostics()))
-        .map_err(|e| dds_err("the diagnostics publisher", e))?;
+    let sub = subscription::<InceptorDeflection>(&mut node, &s.input_topic, in_qos, "input")?;
+    let accel = publisher::<AccelStamped>(&mut node, &s.output_topic, out_qos, "output")?;
+    let diagnostics = publisher::<DiagnosticArray>(
+        &mut node,
+        &s.diagnostics_topic,
+        qos::diagnostics(),
+        "diagnostics",
+    )?;
     let spinner = node.spinner().map_err(|e| dds_err("the spinner", e))?;
     tokio::spawn(spinner.spin());
 
@@ -414,24 +346,10 @@ async fn run_async(s: Setup) -> Result<(), String> {
         p.mode,
         stop_rx.clone(),
     );
-    let signals = async {
-        use tokio::signal::unix::{signal, SignalKind};
-        let (mut int, mut term) = match (
-            signal(SignalKind::interrupt()),
-            signal(SignalKind::terminate()),
-        ) {
-            (Ok(i), Ok(t)) => (i, t),
-            _ => return "signal handlers unavailable",
-        };
-        tokio::select! {
-            _ = int.recv() => "SIGINT",
-            _ = term.recv() => "SIGTERM",
-        }
-    };
     note("puma_node: running (Ctrl-C to stop)");
     let out_rx = stop_rx.clone();
     let (_, (diag, snap), why) = tokio::join!(input, output.run(out_rx), async {
-        let why = signals.await;
+        let why = shutdown_signal().await;
         let _ = stop_tx.send(true);
         why
     });

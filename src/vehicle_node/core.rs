@@ -7,7 +7,7 @@
 //! only preallocated buffers. The one exception is the step on which the
 //! vehicle stops (diverged or left the envelope): its reason is formatted into
 //! a `String` once, after which the core never steps again.
-use crate::node::step::Reject;
+use crate::node::input_hold::{HoldCounters, InputHold, Reject, Stamped};
 use crate::vehicle::{self, Inceptors, Model, Params, Rk4, Trim};
 
 use super::excitation::Excitation;
@@ -23,14 +23,9 @@ pub const MAX_ATTITUDE_RAD: f64 = 1.4; // 80 deg bank or pitch
 pub const MAX_RATE_RAD_S: f64 = 3.0;
 pub const MAX_SPEED_M_S: f64 = 120.0;
 
-/// One inceptor sample as handed from the DDS task to the step thread.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InceptorSample {
-    pub stamp_ns: i64,
-    /// [collective, cyclic_longitudinal, cyclic_lateral], rad.
-    pub values: [f64; 3],
-    pub received_mono_ns: u64,
-}
+/// One inceptor sample as handed from the DDS task to the step thread:
+/// [collective, cyclic_longitudinal, cyclic_lateral], rad.
+pub type InceptorSample = Stamped<3>;
 
 /// Static configuration of the core.
 #[derive(Debug, Clone)]
@@ -48,22 +43,7 @@ pub struct CoreConfig {
 }
 
 /// Rejection counters (only the step thread writes them).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Counters {
-    pub accepted: u64,
-    pub nonfinite: u64,
-    pub over_limit: u64,
-    pub duplicate: u64,
-    pub late: u64,
-    /// Valid samples replaced by a newer one before a step used them (wall mode).
-    pub superseded: u64,
-}
-
-impl Counters {
-    pub fn rejected(&self) -> u64 {
-        self.nonfinite + self.over_limit + self.duplicate + self.late
-    }
-}
+pub type Counters = HoldCounters;
 
 /// The accelerations one step produced.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -165,16 +145,7 @@ pub struct VehicleCore {
     /// Trim value of the six published channels (REP 103), subtracted.
     reference: [f64; 6],
     steps: u64,
-    held: [f64; 3],
-    held_stamp_ns: i64,
-    held_received_mono_ns: u64,
-    held_fresh: bool,
-    have_sample: bool,
-    since_sample_steps: u64,
-    timeout_steps: u64,
-    decay_factor: f64,
-    decay_gain: f64,
-    counters: Counters,
+    hold: InputHold<3>,
     health: Health,
 }
 
@@ -197,9 +168,12 @@ impl VehicleCore {
             }
         };
         positive("dt", cfg.dt)?;
-        positive("max_input", cfg.max_input)?;
-        positive("input_timeout_s", cfg.input_timeout_s)?;
-        positive("input_decay_tau_s", cfg.input_decay_tau_s)?;
+        let hold = InputHold::new(
+            cfg.max_input,
+            cfg.dt,
+            cfg.input_timeout_s,
+            cfg.input_decay_tau_s,
+        )?;
         cfg.excitation.validate()?;
         // RK4 at 1 ms is justified in docs/puma.md (|lambda| dt = 0.22); a
         // step above 2 ms leaves that margin and is refused.
@@ -218,8 +192,6 @@ impl VehicleCore {
         let x0 = settle_elastic(&mut model, &mut rk, &trim)?;
         let reference = Self::trim_reference(&mut model, &mut rk, &trim, &x0)?;
         let mut core = VehicleCore {
-            timeout_steps: (cfg.input_timeout_s / cfg.dt).round().max(1.0) as u64,
-            decay_factor: (-cfg.dt / cfg.input_decay_tau_s).exp(),
             x: x0,
             dx: vec![0.0; n],
             cfg,
@@ -228,14 +200,7 @@ impl VehicleCore {
             rk,
             reference,
             steps: 0,
-            held: [0.0; 3],
-            held_stamp_ns: 0,
-            held_received_mono_ns: 0,
-            held_fresh: false,
-            have_sample: false,
-            since_sample_steps: 0,
-            decay_gain: 1.0,
-            counters: Counters::default(),
+            hold,
             health: Health::Ok,
         };
         // Fill `model.out` for the initial output.
@@ -287,7 +252,7 @@ impl VehicleCore {
         self.steps as f64 * self.cfg.dt
     }
     pub fn counters(&self) -> &Counters {
-        &self.counters
+        self.hold.counters()
     }
     pub fn health(&self) -> &Health {
         &self.health
@@ -310,55 +275,17 @@ impl VehicleCore {
 
     /// Validates a sample; a valid one replaces the held input.
     pub fn accept(&mut self, s: &InceptorSample) -> Result<(), Reject> {
-        let verdict = self.check(s);
-        match verdict {
-            Err(Reject::NonFinite) => self.counters.nonfinite += 1,
-            Err(Reject::OverLimit) => self.counters.over_limit += 1,
-            Err(Reject::Duplicate) => self.counters.duplicate += 1,
-            Err(Reject::Late) => self.counters.late += 1,
-            Ok(()) => {
-                if self.held_fresh {
-                    self.counters.superseded += 1;
-                }
-                self.counters.accepted += 1;
-                self.held = s.values;
-                self.held_stamp_ns = s.stamp_ns;
-                self.held_received_mono_ns = s.received_mono_ns;
-                self.held_fresh = true;
-                self.have_sample = true;
-                self.since_sample_steps = 0;
-                self.decay_gain = 1.0;
-            }
-        }
-        verdict
-    }
-
-    fn check(&self, s: &InceptorSample) -> Result<(), Reject> {
-        if s.values.iter().any(|v| !v.is_finite()) {
-            return Err(Reject::NonFinite);
-        }
-        if s.values.iter().any(|v| v.abs() > self.cfg.max_input) {
-            return Err(Reject::OverLimit);
-        }
-        if self.have_sample {
-            if s.stamp_ns == self.held_stamp_ns {
-                return Err(Reject::Duplicate);
-            }
-            if s.stamp_ns < self.held_stamp_ns {
-                return Err(Reject::Late);
-            }
-        }
-        Ok(())
+        self.hold.accept(s)
     }
 
     /// The inceptor rotations this step uses: held pilot input (decayed after a
     /// timeout in wall mode), pedals 0, plus the excitation at time `t`.
-    fn inceptors(&self, t: f64, gain: f64) -> Inceptors {
+    fn inceptors(&self, t: f64, held: &[f64; 3]) -> Inceptors {
         let e = self.cfg.excitation.increments(t);
         Inceptors {
-            collective: self.held[0] * gain + e[0],
-            cyclic_longitudinal: self.held[1] * gain + e[1],
-            cyclic_lateral: self.held[2] * gain + e[2],
+            collective: held[0] + e[0],
+            cyclic_longitudinal: held[1] + e[1],
+            cyclic_lateral: held[2] + e[2],
             pedals: e[3],
         }
     }
@@ -404,18 +331,12 @@ impl VehicleCore {
         if self.health != Health::Ok {
             return None;
         }
-        let timed_out = decay && self.have_sample && self.since_sample_steps > self.timeout_steps;
-        if timed_out {
-            self.decay_gain *= self.decay_factor;
-        }
-        let gain = if self.have_sample {
-            self.decay_gain
-        } else {
-            0.0
-        };
         let t0 = self.time();
         let dt = self.cfg.dt;
-        let u = self.inceptors(t0, gain);
+        // Taken before the step can fail, as before the refactor: a stopped core is never
+        // stepped again, so the hold's bookkeeping of that last step does not matter.
+        let held = self.hold.take(decay);
+        let u = self.inceptors(t0, &held.values);
         if let Err(e) = self.rk.step(&mut self.model, t0, dt, &mut self.x, &u) {
             self.stop(t0 + dt, format!("vehicle diverged: {e}"));
             return None;
@@ -437,27 +358,13 @@ impl VehicleCore {
             self.stop(t1, reason);
             return None;
         }
-        let fresh = if self.held_fresh {
-            self.held_received_mono_ns
-        } else {
-            0
-        };
-        self.held_fresh = false;
-        let input_age_s = if self.have_sample {
-            self.since_sample_steps as f64 * dt
-        } else {
-            f64::INFINITY
-        };
-        if self.have_sample {
-            self.since_sample_steps = self.since_sample_steps.saturating_add(1);
-        }
         Some(StepOutput {
             accel,
             t: t1,
-            input_stamp_ns: self.held_stamp_ns,
-            fresh_received_mono_ns: fresh,
-            input_age_s,
-            timed_out,
+            input_stamp_ns: held.stamp_ns,
+            fresh_received_mono_ns: held.fresh_received_mono_ns,
+            input_age_s: held.age_s,
+            timed_out: held.timed_out,
         })
     }
 }

@@ -8,13 +8,13 @@ use std::time::Duration;
 use futures::StreamExt;
 use ros2_client::{Node, Publisher, Subscription};
 use rtrb::{Consumer, Producer};
-use tokio::io::unix::AsyncFd;
 use tokio::sync::watch;
 
 use super::core::InceptorSample;
 use super::diagnostics::{PumaDiagnostics, Snapshot};
 use super::note;
 use super::step_loop::{AccelRecord, PumaStats};
+use crate::node::io::{async_wake, hand_over, InputCounters};
 use crate::node::messages::{
     Accel, AccelStamped, DiagnosticArray, Header, InceptorDeflection, Time, Vector3,
 };
@@ -33,30 +33,18 @@ pub async fn input_task(
     mut stop: watch::Receiver<bool>,
 ) {
     let mut stream = std::pin::pin!(sub.async_stream());
-    let (mut dropped, mut decode_errors) = (0u64, 0u64);
+    let mut counters = InputCounters::default();
+    let inceptors = |m: &InceptorDeflection| {
+        let values = [m.collective, m.cyclic_longitudinal, m.cyclic_lateral];
+        (m.header.stamp.to_nanos(), values)
+    };
     loop {
         tokio::select! {
             item = stream.next() => {
                 let Some(item) = item else { return };
-                match item {
-                    Ok((msg, _info)) => {
-                        let s = InceptorSample {
-                            stamp_ns: msg.header.stamp.to_nanos(),
-                            values: [msg.collective, msg.cyclic_longitudinal, msg.cyclic_lateral],
-                            received_mono_ns: timing::monotonic_ns(),
-                        };
-                        if ring.push(s).is_err() {
-                            dropped += 1;
-                            stats.input_dropped.store(dropped, Relaxed);
-                        }
-                        if mode == Mode::Lockstep {
-                            step_thread.unpark();
-                        }
-                    }
-                    Err(_) => {
-                        decode_errors += 1;
-                        stats.decode_errors.store(decode_errors, Relaxed);
-                    }
+                let pushed = hand_over(item, inceptors, &mut ring, &stats.counts, &mut counters);
+                if pushed && mode == Mode::Lockstep {
+                    step_thread.unpark();
                 }
             }
             _ = stop.changed() => return,
@@ -103,20 +91,10 @@ fn message(rec: &AccelRecord, stamp: Time, frame_id: &str) -> AccelStamped {
 impl OutputTask<'_> {
     /// Runs until `stop` changes; returns the diagnostics for the summary.
     pub async fn run(mut self, mut stop: watch::Receiver<bool>) -> (PumaDiagnostics, Snapshot) {
-        let fd = match self.wake.try_clone() {
-            Ok(fd) => fd,
-            Err(e) => {
-                note(&format!(
-                    "puma_node: cannot duplicate the step eventfd: {e}"
-                ));
-                return (self.diag, Snapshot::default());
-            }
-        };
-        // SAFETY: the AsyncFd owns the descriptor (OwnedFd inside EventFd).
-        let wake = match unsafe { AsyncFd::register(fd) } {
+        let wake = match async_wake(&self.wake, "puma_node") {
             Ok(w) => w,
             Err(e) => {
-                note(&format!("puma_node: cannot poll the step eventfd: {e}"));
+                note(&e);
                 return (self.diag, Snapshot::default());
             }
         };

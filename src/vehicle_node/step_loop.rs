@@ -15,16 +15,17 @@
 //! rejects the others as duplicates. Each accepted sample stamped t then steps
 //! the vehicle from t to t + dt, and the output is stamped t + dt (the time of
 //! the state it describes); stamps therefore advance by dt per round trip.
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering::Relaxed};
+use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
 use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use rtrb::{Consumer, Producer};
 
 use super::core::{Health, InceptorSample, VehicleCore};
+use crate::node::loop_telemetry::{LoopStats, StepTiming};
 use crate::node::params::Mode;
 use crate::node::step_loop::EventFd;
-use crate::node::timing::{self, Schedule};
+use crate::node::timing;
 
 /// What one step produced, for the publisher and the diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,29 +39,15 @@ pub struct AccelRecord {
     pub accel: [f64; 6],
     /// Simulation time of the state, s.
     pub sim_time_s: f64,
-    pub fresh_received_mono_ns: u64,
-    pub started_mono_ns: u64,
-    pub step_ns: u64,
-    pub lateness_ns: u64,
+    pub timing: StepTiming,
     pub input_age_s: f64,
     pub timed_out: bool,
 }
 
-/// Counters shared with the I/O side.
+/// Counters shared with the I/O side: the loop's (`loop_telemetry`) and the vehicle's health.
 #[derive(Debug, Default)]
 pub struct PumaStats {
-    pub accepted: AtomicU64,
-    pub nonfinite: AtomicU64,
-    pub over_limit: AtomicU64,
-    pub duplicate: AtomicU64,
-    pub late: AtomicU64,
-    pub superseded: AtomicU64,
-    pub overruns: AtomicU64,
-    pub steps: AtomicU64,
-    pub output_dropped: AtomicU64,
-    /// Written by the DDS input task.
-    pub input_dropped: AtomicU64,
-    pub decode_errors: AtomicU64,
+    pub counts: LoopStats,
     /// Set once when the vehicle stops (diverged or out of envelope).
     pub stopped: AtomicBool,
     pub stop_reason: OnceLock<String>,
@@ -73,7 +60,6 @@ pub struct PumaLoop {
     pub output: Producer<AccelRecord>,
     pub stats: Arc<PumaStats>,
     pub wake_publisher: EventFd,
-    overruns: u64,
     output_dropped: u64,
 }
 
@@ -91,27 +77,21 @@ impl PumaLoop {
             output,
             stats,
             wake_publisher,
-            overruns: 0,
             output_dropped: 0,
         }
     }
 
     fn store_counters(&self) {
-        let c = self.core.counters();
-        let s = &self.stats;
-        s.accepted.store(c.accepted, Relaxed);
-        s.nonfinite.store(c.nonfinite, Relaxed);
-        s.over_limit.store(c.over_limit, Relaxed);
-        s.duplicate.store(c.duplicate, Relaxed);
-        s.late.store(c.late, Relaxed);
-        s.superseded.store(c.superseded, Relaxed);
-        s.steps.store(self.core.steps(), Relaxed);
+        self.stats
+            .counts
+            .store_hold(self.core.counters(), self.core.steps());
     }
 
     fn emit(&mut self, rec: AccelRecord) {
         if self.output.push(rec).is_err() {
             self.output_dropped += 1;
             self.stats
+                .counts
                 .output_dropped
                 .store(self.output_dropped, Relaxed);
         }
@@ -142,10 +122,10 @@ impl PumaLoop {
             input_stamp_ns: 0,
             accel: self.core.output(),
             sim_time_s: self.core.time(),
-            fresh_received_mono_ns: 0,
-            started_mono_ns: timing::monotonic_ns(),
-            step_ns: 0,
-            lateness_ns: 0,
+            timing: StepTiming {
+                started_mono_ns: timing::monotonic_ns(),
+                ..Default::default()
+            },
             input_age_s: f64::INFINITY,
             timed_out: false,
         }
@@ -168,10 +148,12 @@ impl PumaLoop {
             input_stamp_ns: r.input_stamp_ns,
             accel: r.accel,
             sim_time_s: r.t,
-            fresh_received_mono_ns: r.fresh_received_mono_ns,
-            started_mono_ns: wake_ns,
-            step_ns: done.saturating_sub(wake_ns),
-            lateness_ns: wake_ns.saturating_sub(deadline_ns),
+            timing: StepTiming {
+                fresh_received_mono_ns: r.fresh_received_mono_ns,
+                started_mono_ns: wake_ns,
+                step_ns: done.saturating_sub(wake_ns),
+                lateness_ns: wake_ns.saturating_sub(deadline_ns),
+            },
             input_age_s: r.input_age_s,
             timed_out: r.timed_out,
         });
@@ -200,10 +182,12 @@ impl PumaLoop {
                 input_stamp_ns: s.stamp_ns,
                 accel: r.accel,
                 sim_time_s: r.t,
-                fresh_received_mono_ns: r.fresh_received_mono_ns,
-                started_mono_ns: t0,
-                step_ns: done.saturating_sub(t0),
-                lateness_ns: 0,
+                timing: StepTiming {
+                    fresh_received_mono_ns: r.fresh_received_mono_ns,
+                    started_mono_ns: t0,
+                    step_ns: done.saturating_sub(t0),
+                    lateness_ns: 0,
+                },
                 input_age_s: 0.0,
                 timed_out: false,
             });
@@ -216,20 +200,10 @@ impl PumaLoop {
     pub fn run(mut self, mode: Mode, period_ns: u64, kick_period_s: f64, stop: Arc<AtomicBool>) {
         match mode {
             Mode::Wall => {
-                let mut sched = Schedule::new(timing::monotonic_ns(), period_ns);
-                while !stop.load(Relaxed) {
-                    let deadline = sched.next_deadline();
-                    timing::sleep_until(deadline);
-                    let wake = timing::monotonic_ns();
-                    if !self.wall_iteration(deadline, wake, timing::realtime_ns()) {
-                        break;
-                    }
-                    let missed = sched.advance(timing::monotonic_ns());
-                    if missed > 0 {
-                        self.overruns += missed;
-                        self.stats.overruns.store(self.overruns, Relaxed);
-                    }
-                }
+                let stats = self.stats.clone();
+                timing::run_fixed_rate(period_ns, &stop, &stats.counts.overruns, |d, w| {
+                    self.wall_iteration(d, w, timing::realtime_ns())
+                });
             }
             Mode::Lockstep => {
                 let kick = self.initial_record(timing::realtime_ns());
