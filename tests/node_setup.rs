@@ -115,7 +115,8 @@ fn params_file_applies_before_overrides() {
 fn vehicle_model_gives_the_model_based_pao_margin() {
     use biopilot::closed_loop::{axis_margin, default_pilot, default_vehicle};
     let s = setup(&[]).unwrap();
-    assert!(s.pao.is_none(), "no vehicle model: no PAO margin");
+    assert!(s.pao_model.is_none(), "no vehicle model: no PAO margin");
+    assert!(s.pao_online.is_none(), "online margin off by default");
     let path = format!(
         "{}/data/puma/puma_hover_lti.json",
         env!("CARGO_MANIFEST_DIR")
@@ -125,7 +126,7 @@ fn vehicle_model_gives_the_model_based_pao_margin() {
     )))
     .unwrap();
     assert_eq!(s.pao_topic, "/pilot/pao_margin");
-    let e = s.pao.unwrap();
+    let e = s.pao_model.unwrap().1;
     // One entry per pilot output axis, plus the cyclic MIMO margin when the pilot drives
     // both cyclic axes (the embedded full pilot drives all three).
     let pilot = default_pilot();
@@ -152,4 +153,33 @@ fn vehicle_model_gives_the_model_based_pao_margin() {
     assert!((m * 0.5 - lib.critical_gearing.unwrap()).abs() < 1e-12);
     let err = setup(&argv("--ros-args -p vehicle_model:=/no/such/puma.json")).unwrap_err();
     assert!(err.contains("parameter vehicle_model"), "{err}");
+}
+
+#[test]
+fn online_pao_margin_dithers_every_driven_axis_and_names_bad_settings() {
+    let s = setup(&argv(
+        "--ros-args -p pao.online:=true -p pao.dither.cyclic_lateral:=0.0",
+    ))
+    .unwrap();
+    let o = s.pao_online.as_ref().expect("online estimators");
+    let axes: Vec<&str> = o.estimators.iter().map(|(a, _)| *a).collect();
+    assert_eq!(axes, ["collective", "cyclic_longitudinal"]);
+    // 60 s window and 16.384 s segments at the 1 kHz default step.
+    assert_eq!(o.window_samples, 60_000);
+    assert_eq!(o.estimators[0].1.segment, 16_384);
+    assert!(biopilot::node::app::describe(&s)
+        .iter()
+        .any(|l| l.contains("online on collective cyclic_longitudinal")));
+    for (args, name) in [
+        (
+            "-p pao.online:=true -p pao.dither.collective:=0.0 -p pao.dither.cyclic_longitudinal:=0.0 -p pao.dither.cyclic_lateral:=0.0",
+            "pao.online",
+        ),
+        ("-p pao.window_s:=20.0", "pao.window_s"),
+        ("-p pao.warn:=1.0 -p pao.error:=1.2", "pao.error"),
+        ("-p gearing_topic:=bad^topic", "gearing_topic"),
+    ] {
+        let e = setup(&argv(&format!("--ros-args {args}"))).unwrap_err();
+        assert!(e.contains(name), "{args}: {e}");
+    }
 }

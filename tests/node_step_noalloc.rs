@@ -7,6 +7,8 @@ use std::sync::Arc;
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use biopilot::lti::{Port, StateSpace, TimeDomain};
+use biopilot::node::pao_dither::Dither;
+use biopilot::node::pao_tap::tap;
 use biopilot::node::step::{CoreConfig, KernelChoice, PilotCore, Sample, ACCEL_CHANNELS};
 use biopilot::node::step_loop::{EventFd, SharedStats, StepLoop};
 use biopilot::node::{default_model, discretize_model};
@@ -65,7 +67,10 @@ fn sample(k: i64) -> Sample {
     }
 }
 
-fn exercise(core: PilotCore, label: &str) {
+fn exercise(mut core: PilotCore, label: &str) {
+    // With the online PAO margin on: the dither in the step, the tap push per step.
+    core.set_dither(Dither::new([0.002, 0.001, 0.003], 8).unwrap());
+    let (tap_w, mut tap_r) = tap(1024);
     let (mut in_p, in_c) = rtrb::RingBuffer::new(64);
     let (out_p, mut out_c) = rtrb::RingBuffer::new(64);
     let wake = EventFd::new().unwrap();
@@ -76,6 +81,7 @@ fn exercise(core: PilotCore, label: &str) {
         Arc::new(SharedStats::default()),
         wake.try_clone().unwrap(),
     );
+    lp.tap = Some(tap_w);
     reset_violation_count();
     for k in 1..200i64 {
         // Every few steps a burst, a duplicate and a NaN arrive.
@@ -98,6 +104,11 @@ fn exercise(core: PilotCore, label: &str) {
     }
     assert_eq!(violation_count(), 0, "{label}: the step allocated");
     assert!(lp.core.counters().input.late >= 200);
+    // Every step reached the tap, dither included.
+    let mut taken = Vec::new();
+    tap_r.drain(&mut taken);
+    assert_eq!(taken.len() as u64, lp.core.steps());
+    assert!(taken.iter().all(|t| t.dither[0].abs() == 0.002));
     assert!(wake.drain());
 }
 

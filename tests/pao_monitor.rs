@@ -86,6 +86,7 @@ fn closed_loop_samples(g: f64, seconds: f64, dither: f64) -> Vec<TapSample> {
             accel: [0.0, 0.0, a, 0.0, 0.0, 0.0],
             deflection: [theta, 0.0, 0.0],
             dither: [r, 0.0, 0.0],
+            stamp_ns: k as i64,
         });
     }
     out

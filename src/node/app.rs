@@ -8,10 +8,18 @@ use ros2_client::ParameterValue;
 use tokio::sync::watch;
 
 use super::dds_setup::{dds_err, publisher, shutdown_signal, start_node, subscription};
+use futures::StreamExt;
+
 use super::diagnostics::Diagnostics;
 use super::io::{input_task, OutputTask};
 use super::lockstep_io::lockstep_task;
-use super::messages::{AccelStamped, DiagnosticArray, Header, InceptorDeflection, PaoMargin, Time};
+use super::messages::{
+    AccelStamped, DiagnosticArray, Float64MultiArray, Header, InceptorDeflection, PaoMargin, Time,
+};
+use super::pao_dither::Dither;
+use super::pao_live::{self, ModelMargins, Monitor, OnlineMargins, PaoState};
+use super::pao_monitor::Levels;
+use super::pao_tap::tap;
 use super::params::{self, Mode, NodeParams};
 use super::ros_args::{self, resolve_topic, RosArgs};
 use super::step::{CoreConfig, PilotCore, ACCEL_CHANNELS, INCEPTOR_OUTPUTS};
@@ -46,14 +54,20 @@ pub struct Setup {
     pub input_topic: String,
     pub output_topic: String,
     pub diagnostics_topic: String,
-    /// Model-based PAO margins (parameter `vehicle_model`), computed once at start-up: the
-    /// pilot and vehicle models are fixed for the node's life.
-    pub pao: Option<Vec<super::pao_monitor::Entry>>,
+    /// Model-based PAO margins (parameter `vehicle_model`): the models, and the entries at
+    /// the start-up gearing `pao.gearing` (computed here, so a bad model fails at start-up).
+    pub pao_model: Option<(ModelMargins, Vec<super::pao_monitor::Entry>)>,
+    /// Online PAO margins (`pao.online`): the estimators; the core carries the dither.
+    pub pao_online: Option<OnlineMargins>,
     pub pao_topic: String,
+    pub gearing_topic: String,
 }
 
 /// Band of biodynamic coupling for the PAO margins, Hz (as `biopilot margin`).
 pub const PAO_BAND_HZ: (f64, f64) = (1.0, 20.0);
+
+/// Period of the PAO monitor's updates (gearing, online estimate), s.
+pub const PAO_UPDATE_S: f64 = 1.0;
 
 impl Setup {
     pub fn fq_name(&self) -> String {
@@ -109,21 +123,60 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
         },
     )
     .map_err(|e| format!("parameter model ({}): {e}", model.name))?;
-    let pao = if params.vehicle_model.is_empty() {
+    let mut core = core;
+    let pao_model = if params.vehicle_model.is_empty() {
         None
     } else {
         let v = ModelFile::load(&params.vehicle_model)
             .map_err(|e| format!("parameter vehicle_model: {e}"))?;
         let g = [params.pao_gearing; 4];
-        Some(
-            super::pao_monitor::model_entries(&v.model, &model.model, &g, PAO_BAND_HZ)
-                .map_err(|e| format!("parameter vehicle_model ({}): {e}", v.name))?,
-        )
+        let entries = super::pao_monitor::model_entries(&v.model, &model.model, &g, PAO_BAND_HZ)
+            .map_err(|e| format!("parameter vehicle_model ({}): {e}", v.name))?;
+        let m = ModelMargins {
+            vehicle: v.model,
+            pilot: model.model.clone(),
+            band_hz: PAO_BAND_HZ,
+        };
+        Some((m, entries))
+    };
+    let pao_online = if params.pao_online {
+        let dither = Dither::new(params.pao_dither_rad, params.pao_dither_hold_steps)
+            .map_err(|e| format!("parameter pao.dither: {e}"))?;
+        core.set_dither(dither);
+        // Only the axes the model drives can be dithered (the others are published as 0).
+        let mut amp = params.pao_dither_rad;
+        for (a, bound) in amp.iter_mut().zip(core.output_bound()) {
+            if !bound {
+                *a = 0.0;
+            }
+        }
+        let estimators = pao_live::estimators(
+            amp,
+            step_s,
+            params.pao_segment_s,
+            PAO_BAND_HZ,
+            params.pao_min_coherence,
+        );
+        if estimators.is_empty() {
+            return Err("parameter pao.online: no dithered axis is a model output".into());
+        }
+        Some(OnlineMargins {
+            estimators,
+            window_samples: (params.pao_window_s / step_s).round() as usize,
+        })
+    } else {
+        None
     };
     let topic = |t: &str| resolve_topic(t, &namespace, &node_name, &args.remaps);
     Ok(Setup {
-        pao,
+        pao_model,
+        pao_online,
         pao_topic: topic(&params.pao_topic),
+        gearing_topic: if params.gearing_topic.is_empty() {
+            String::new()
+        } else {
+            topic(&params.gearing_topic)
+        },
         input_topic: topic(&params.input_topic),
         output_topic: topic(&params.output_topic),
         diagnostics_topic: topic(&params.diagnostics_topic),
@@ -179,6 +232,34 @@ pub fn describe(s: &Setup) -> Vec<String> {
         "  publishing {} and {} ({} s)",
         s.output_topic, s.diagnostics_topic, s.params.diagnostics_period_s
     ));
+    if s.pao_model.is_some() || s.pao_online.is_some() {
+        let mut what = Vec::new();
+        if s.pao_model.is_some() {
+            what.push(format!(
+                "model-based ({}, gearing {})",
+                s.params.vehicle_model,
+                if s.gearing_topic.is_empty() {
+                    format!("{}", s.params.pao_gearing)
+                } else {
+                    format!("from {}", s.gearing_topic)
+                }
+            ));
+        }
+        if let Some(o) = &s.pao_online {
+            let axes: Vec<&str> = o.estimators.iter().map(|(a, _)| *a).collect();
+            what.push(format!(
+                "online on {} (dither {:?} rad added to the published outputs)",
+                axes.join(" "),
+                s.params.pao_dither_rad
+            ));
+        }
+        lines.push(format!(
+            "  PAO margins on {} ({} s): {}",
+            s.pao_topic,
+            s.params.pao_period_s,
+            what.join("; ")
+        ));
+    }
     for note in &s.args.ignored {
         lines.push(format!("  ignored ROS argument: {note}"));
     }
@@ -225,6 +306,23 @@ fn param_values(p: &NodeParams, model_name: &str) -> Vec<(&'static str, Paramete
         ("pao.gearing", V::Double(p.pao_gearing)),
         ("pao.period_s", V::Double(p.pao_period_s)),
         ("pao_topic", V::String(p.pao_topic.clone())),
+        ("pao.online", V::Boolean(p.pao_online)),
+        ("pao.dither.collective", V::Double(p.pao_dither_rad[0])),
+        (
+            "pao.dither.cyclic_longitudinal",
+            V::Double(p.pao_dither_rad[1]),
+        ),
+        ("pao.dither.cyclic_lateral", V::Double(p.pao_dither_rad[2])),
+        (
+            "pao.dither.hold_steps",
+            V::Integer(p.pao_dither_hold_steps as i64),
+        ),
+        ("pao.window_s", V::Double(p.pao_window_s)),
+        ("pao.segment_s", V::Double(p.pao_segment_s)),
+        ("pao.min_coherence", V::Double(p.pao_min_coherence)),
+        ("pao.warn", V::Double(p.pao_warn)),
+        ("pao.error", V::Double(p.pao_error)),
+        ("gearing_topic", V::String(p.gearing_topic.clone())),
         ("rt_priority", V::Integer(p.rt_priority as i64)),
         ("step_cpu", V::Integer(p.step_cpu as i64)),
     ]
@@ -293,16 +391,27 @@ async fn run_async(s: Setup) -> Result<(), String> {
         qos::diagnostics(),
         "diagnostics",
     )?;
-    // Model-based PAO margins: constant for the node's life, republished every period so a
-    // late subscriber sees them (issue 8; the online estimate is not wired yet).
-    let pao_publisher = match &s.pao {
-        Some(_) => Some(publisher::<PaoMargin>(
+    // PAO margins (issue 8), republished every period so a late subscriber sees them.
+    let pao_on = s.pao_model.is_some() || s.pao_online.is_some();
+    let pao_publisher = if pao_on {
+        Some(publisher::<PaoMargin>(
             &mut node,
             &s.pao_topic,
             qos::diagnostics(),
             "PAO margin",
-        )?),
-        None => None,
+        )?)
+    } else {
+        None
+    };
+    let gearing_sub = if s.gearing_topic.is_empty() {
+        None
+    } else {
+        Some(subscription::<Float64MultiArray>(
+            &mut node,
+            &s.gearing_topic,
+            qos::diagnostics(),
+            "gearing",
+        )?)
     };
     let spinner = node.spinner().map_err(|e| dds_err("the spinner", e))?;
     tokio::spawn(spinner.spin());
@@ -314,13 +423,50 @@ async fn run_async(s: Setup) -> Result<(), String> {
     let wake = EventFd::new().map_err(|e| format!("eventfd: {e}"))?;
     let stop = Arc::new(AtomicBool::new(false));
     let outputs_bound = s.core.output_bound();
-    let step_loop = StepLoop::new(
+    let mut step_loop = StepLoop::new(
         s.core,
         in_cons,
         out_prod,
         stats.clone(),
         wake.try_clone().map_err(|e| format!("eventfd: {e}"))?,
     );
+    // The PAO monitor thread (off the step; the step only pushes into the tap).
+    let pao_state = Arc::new(PaoState::default());
+    let online = s.pao_online.map(|o| {
+        // Room for 4 monitor periods of steps: a reader that stalls that long loses samples,
+        // counted as tap_lost.
+        let (w, r) = tap(((4.0 * PAO_UPDATE_S / p.step_s()) as usize).max(1024));
+        step_loop.tap = Some(w);
+        (o, r)
+    });
+    let (model, initial) = match s.pao_model {
+        Some((m, e)) => (Some(m), e),
+        None => (None, Vec::new()),
+    };
+    let monitor_thread = if pao_on {
+        let monitor = Monitor::new(
+            pao_state.clone(),
+            model,
+            online,
+            initial,
+            Some([p.pao_gearing; 4]),
+            Duration::from_secs_f64(PAO_UPDATE_S),
+        );
+        let stop_monitor = stop.clone();
+        Some(
+            std::thread::Builder::new()
+                .name("pilot-pao".into())
+                .spawn(move || monitor.run(stop_monitor))
+                .map_err(|e| format!("cannot start the PAO monitor thread: {e}"))?,
+        )
+    } else {
+        None
+    };
+    let monitor_wake = monitor_thread.as_ref().map(|t| t.thread().clone());
+    let levels = Levels {
+        warn: p.pao_warn,
+        error: p.pao_error,
+    };
     let period_ns = (p.step_s() * 1e9).round() as u64;
     let (mode, rt_prio, cpu) = (p.mode, p.rt_priority, p.step_cpu);
     // Wall: the dedicated step thread with absolute deadlines. Lockstep: no
@@ -367,14 +513,7 @@ async fn run_async(s: Setup) -> Result<(), String> {
         period: Duration::from_secs_f64(p.diagnostics_period_s),
         frame_id: s.model.name.clone(),
         sim_stamps: p.use_sim_time && p.mode == Mode::Wall,
-        extra_status: s
-            .pao
-            .as_ref()
-            .map(|e| {
-                let levels = super::pao_monitor::Levels::default();
-                vec![super::pao_monitor::diagnostic_status(&fq_name, e, &levels)]
-            })
-            .unwrap_or_default(),
+        pao_status: pao_on.then(|| (pao_state.clone(), fq_name.clone(), levels)),
     };
     let work = async {
         match lockstep_step {
@@ -386,36 +525,75 @@ async fn run_async(s: Setup) -> Result<(), String> {
             }
         }
     };
-    let pao_entries = s.pao.clone().unwrap_or_default();
     let mut pao_stop = stop_rx.clone();
     let pao_task = async {
         let Some(publisher) = &pao_publisher else {
             return;
         };
-        let levels = super::pao_monitor::Levels::default();
         let mut tick = tokio::time::interval(Duration::from_secs_f64(p.pao_period_s));
         loop {
             tokio::select! {
                 _ = tick.tick() => {
+                    // Lockstep: the simulation time of the newest sample the estimate used
+                    // (the loop runs faster or slower than the wall clock).
+                    let newest = pao_state.newest_stamp_ns.load(Relaxed);
+                    let stamp = if p.mode == Mode::Lockstep && newest != 0 {
+                        Time::from_nanos(newest)
+                    } else {
+                        Time::from_nanos(node.time_now().to_nanos())
+                    };
                     let header = Header {
-                        stamp: Time::from_nanos(node.time_now().to_nanos()),
+                        stamp,
                         frame_id: s.model.name.clone(),
                     };
-                    let msg = super::pao_monitor::message(header, &pao_entries, &levels);
+                    let msg = super::pao_monitor::message(header, &pao_state.entries(), &levels);
                     let _ = publisher.async_publish(msg).await;
                 }
                 _ = pao_stop.changed() => return,
             }
         }
     };
+    let mut gearing_stop = stop_rx.clone();
+    let gearing_task = async {
+        let Some(sub) = &gearing_sub else {
+            return;
+        };
+        let mut stream = std::pin::pin!(sub.async_stream());
+        loop {
+            tokio::select! {
+                item = stream.next() => match item {
+                    Some(Ok((msg, _))) => {
+                        if let Err(e) = pao_state.offer_gearing(&msg) {
+                            // Counted (gearing_rejected); said once per kind would be
+                            // nicer, but a bad gearing source is worth hearing about.
+                            if pao_state.gearing_rejected.load(Relaxed) <= 3 {
+                                note!("pilot_node: gearing message rejected: {e}");
+                            }
+                        } else if let Some(t) = &monitor_wake {
+                            t.unpark();
+                        }
+                    }
+                    Some(Err(_)) => {
+                        pao_state.gearing_rejected.fetch_add(1, Relaxed);
+                    }
+                    None => return,
+                },
+                _ = gearing_stop.changed() => return,
+            }
+        }
+    };
     note!("pilot_node: running (Ctrl-C to stop)");
-    let ((diag, snap), _, why) = tokio::join!(work, pao_task, async {
+    let ((diag, snap), _, _, why) = tokio::join!(work, pao_task, gearing_task, async {
         let why = shutdown_signal().await;
         let _ = stop_tx.send(true);
         why
     });
     stop.store(true, Relaxed);
     if let Some(t) = step_thread {
+        t.thread().unpark();
+        let _ = t.join();
+    }
+    if let Some(t) = monitor_thread {
         t.thread().unpark();
         let _ = t.join();
     }

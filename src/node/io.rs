@@ -15,9 +15,9 @@ use tokio::sync::watch;
 use super::diagnostics::{Diagnostics, Snapshot};
 use super::input_hold::Stamped;
 use super::loop_telemetry::LoopStats;
-use super::messages::{
-    AccelStamped, DiagnosticArray, DiagnosticStatus, Header, InceptorDeflection, Time,
-};
+use super::messages::{AccelStamped, DiagnosticArray, Header, InceptorDeflection, Time};
+use super::pao_live::PaoState;
+use super::pao_monitor::Levels;
 use super::step::Sample;
 use super::step_loop::{EventFd, SharedStats, StepRecord};
 use super::timing;
@@ -114,8 +114,9 @@ pub struct OutputTask<'a> {
     pub frame_id: String,
     /// Wall mode with use_sim_time: stamp outputs with ROS (sim) time.
     pub sim_stamps: bool,
-    /// Statuses appended to every diagnostics array (the PAO margin, issue 8).
-    pub extra_status: Vec<DiagnosticStatus>,
+    /// The PAO margins' status, appended to every diagnostics array (issue 8): the
+    /// monitor's state, the node's name, the thresholds.
+    pub pao_status: Option<(Arc<PaoState>, String, Levels)>,
 }
 
 impl OutputTask<'_> {
@@ -159,7 +160,9 @@ impl OutputTask<'_> {
         let snap = Snapshot::read(&self.stats, *publish_errors);
         let stamp = Time::from_nanos(self.node.time_now().to_nanos());
         let mut arr = self.diag.status(snap, stamp);
-        arr.status.extend(self.extra_status.iter().cloned());
+        if let Some((state, name, levels)) = &self.pao_status {
+            arr.status.push(state.diagnostic_status(name, levels));
+        }
         if self.diagnostics.async_publish(arr).await.is_err() {
             *publish_errors += 1;
         }

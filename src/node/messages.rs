@@ -124,6 +124,32 @@ pub struct DiagnosticArray {
     pub status: Vec<DiagnosticStatus>,
 }
 
+/// `std_msgs/msg/MultiArrayDimension`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct MultiArrayDimension {
+    pub label: String,
+    pub size: u32,
+    pub stride: u32,
+}
+
+/// `std_msgs/msg/MultiArrayLayout`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct MultiArrayLayout {
+    pub dim: Vec<MultiArrayDimension>,
+    pub data_offset: u32,
+}
+
+/// `std_msgs/msg/Float64MultiArray`: the vehicle's gearing on `/vehicle/gearing`
+/// (`puma_node` publishes it, `pilot_node -p gearing_topic:=...` follows it).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Float64MultiArray {
+    pub layout: MultiArrayLayout,
+    pub data: Vec<f64>,
+}
+
+/// The label of the gearing array's one dimension: its four entries in order.
+pub const GEARING_LABEL: &str = "collective,cyclic_longitudinal,cyclic_lateral,pedals";
+
 /// A message type's ROS package and name.
 pub trait RosType {
     const PACKAGE: &'static str;
@@ -155,6 +181,7 @@ ros_type!(Accel, "geometry_msgs", "Accel");
 ros_type!(AccelStamped, "geometry_msgs", "AccelStamped");
 ros_type!(InceptorDeflection, "biopilot_msgs", "InceptorDeflection");
 ros_type!(PaoMargin, "biopilot_msgs", "PaoMargin");
+ros_type!(Float64MultiArray, "std_msgs", "Float64MultiArray");
 ros_type!(KeyValue, "diagnostic_msgs", "KeyValue");
 ros_type!(DiagnosticStatus, "diagnostic_msgs", "DiagnosticStatus");
 ros_type!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray");

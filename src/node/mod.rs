@@ -26,6 +26,8 @@ pub mod lockstep_io;
 pub mod loop_telemetry;
 pub mod messages;
 pub mod modal_form;
+pub mod pao_dither;
+pub mod pao_live;
 pub mod pao_monitor;
 pub mod pao_tap;
 pub mod params;

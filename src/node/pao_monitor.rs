@@ -191,23 +191,28 @@ impl OnlineEstimator {
         let (mut s_rp, mut s_ro) = (vec![c64::new(0.0, 0.0); nb], vec![c64::new(0.0, 0.0); nb]);
         let (mut s_rr, mut s_oo) = (vec![0.0; nb], vec![0.0; nb]);
         let c = self.channel;
+        // One FFT per signal and segment (O(n log n)): the estimate runs on the monitor
+        // thread every second over up to minutes of 1 kHz signal.
+        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_forward(n);
+        let zero = c64::new(0.0, 0.0);
+        let (mut r, mut o, mut p) = (vec![zero; n], vec![zero; n], vec![zero; n]);
+        let mut scratch = vec![zero; fft.get_inplace_scratch_len()];
         let mut start = 0;
         while start + n <= s.len() {
             let seg = &s[start..start + n];
+            for (i, x) in seg.iter().enumerate() {
+                r[i] = c64::new(w[i] * x.dither[c], 0.0);
+                o[i] = c64::new(w[i] * x.deflection[c], 0.0);
+                p[i] = c64::new(w[i] * (x.deflection[c] - x.dither[c]), 0.0);
+            }
+            for buf in [&mut r, &mut o, &mut p] {
+                fft.process_with_scratch(buf, &mut scratch);
+            }
             for (b, k) in (k0..=k1).enumerate() {
-                let (mut r, mut o, mut p) =
-                    (c64::new(0.0, 0.0), c64::new(0.0, 0.0), c64::new(0.0, 0.0));
-                for (i, x) in seg.iter().enumerate() {
-                    let ph = -2.0 * PI * (k * i) as f64 / n as f64;
-                    let e = c64::new(ph.cos(), ph.sin()) * w[i];
-                    r += e * x.dither[c];
-                    o += e * x.deflection[c];
-                    p += e * (x.deflection[c] - x.dither[c]);
-                }
-                s_rp[b] += r.conj() * p;
-                s_ro[b] += r.conj() * o;
-                s_rr[b] += r.norm_sqr();
-                s_oo[b] += o.norm_sqr();
+                s_rp[b] += r[k].conj() * p[k];
+                s_ro[b] += r[k].conj() * o[k];
+                s_rr[b] += r[k].norm_sqr();
+                s_oo[b] += o[k].norm_sqr();
             }
             start += n / 2;
         }

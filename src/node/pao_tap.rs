@@ -9,8 +9,8 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
-/// Values per sample: 6 accelerations, 3 deflections, 3 dither values.
-pub const WIDTH: usize = 12;
+/// Values per sample: 6 accelerations, 3 deflections, 3 dither values, the input stamp.
+pub const WIDTH: usize = 13;
 
 /// One step as the monitor sees it.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -21,6 +21,8 @@ pub struct TapSample {
     pub deflection: [f64; 3],
     /// The part of `deflection` that is the node's probing dither [rad] (0 when off).
     pub dither: [f64; 3],
+    /// Stamp of the input sample the step used, ns (lockstep: simulation time).
+    pub stamp_ns: i64,
 }
 
 impl TapSample {
@@ -35,6 +37,7 @@ impl TapSample {
         {
             v[i] = x.to_bits();
         }
+        v[12] = self.stamp_ns as u64;
         v
     }
     fn from_bits(v: &[u64; WIDTH]) -> Self {
@@ -43,6 +46,7 @@ impl TapSample {
             accel: std::array::from_fn(f),
             deflection: std::array::from_fn(|i| f(6 + i)),
             dither: std::array::from_fn(|i| f(9 + i)),
+            stamp_ns: v[12] as i64,
         }
     }
 }
@@ -156,6 +160,7 @@ mod tests {
             accel: [x, x + 0.5, -x, 2.0 * x, 0.0, 1.0],
             deflection: [x * 1e-3, -x * 1e-3, 0.25],
             dither: [x, 0.0, -x],
+            stamp_ns: -(k as i64),
         }
     }
 

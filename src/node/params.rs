@@ -63,6 +63,20 @@ pub struct NodeParams {
     pub pao_gearing: f64,
     pub pao_period_s: f64,
     pub pao_topic: String,
+    /// Online margin estimate from a probing dither (`pao_dither`, `pao_monitor`).
+    pub pao_online: bool,
+    /// Dither amplitude per axis [collective, cyclic_longitudinal, cyclic_lateral], rad.
+    pub pao_dither_rad: [f64; 3],
+    pub pao_dither_hold_steps: u32,
+    /// Length of signal the online estimate uses, and of one Welch segment, s.
+    pub pao_window_s: f64,
+    pub pao_segment_s: f64,
+    pub pao_min_coherence: f64,
+    /// Diagnostic thresholds on the gain margin (WARN at or below warn, ERROR at or below error).
+    pub pao_warn: f64,
+    pub pao_error: f64,
+    /// std_msgs/Float64MultiArray with the vehicle's current gearing (empty = `pao.gearing`).
+    pub gearing_topic: String,
     /// SCHED_FIFO priority of the step thread (0 = leave the default policy).
     pub rt_priority: i32,
     /// CPU to pin the step thread to (-1 = no pinning).
@@ -199,6 +213,53 @@ pub const SPECS: &[ParamSpec] = &[
         "pao_topic",
         V::String("/pilot/pao_margin".into()),
         "biopilot_msgs/msg/PaoMargin output"
+    ),
+    spec!(
+        "pao.online",
+        V::Boolean(false),
+        "estimate the PAO margin online from a probing dither added to the published outputs"
+    ),
+    spec!(
+        "pao.dither.collective",
+        V::Double(0.002),
+        "online estimate: dither amplitude on collective, rad (0 = no estimate for the axis)"
+    ),
+    spec!(
+        "pao.dither.cyclic_longitudinal",
+        V::Double(0.002),
+        "online estimate: dither amplitude on cyclic_longitudinal, rad"
+    ),
+    spec!(
+        "pao.dither.cyclic_lateral",
+        V::Double(0.002),
+        "online estimate: dither amplitude on cyclic_lateral, rad"
+    ),
+    spec!(
+        "pao.dither.hold_steps",
+        V::Integer(8),
+        "online estimate: steps each pseudo-random dither level is held, 1..1000"
+    ),
+    spec!(
+        "pao.window_s",
+        V::Double(60.0),
+        "online estimate: seconds of signal used (the estimate's memory)"
+    ),
+    spec!(
+        "pao.segment_s",
+        V::Double(16.384),
+        "online estimate: Welch segment, s (frequency resolution 1/segment)"
+    ),
+    spec!(
+        "pao.min_coherence",
+        V::Double(0.3),
+        "online estimate: minimum coherence of dither and output at the crossing, 0..1"
+    ),
+    spec!("pao.warn", V::Double(1.5), "PAO gain margin at or below which /diagnostics warns"),
+    spec!("pao.error", V::Double(1.1), "PAO gain margin at or below which /diagnostics errs"),
+    spec!(
+        "gearing_topic",
+        V::String(String::new()),
+        "std_msgs/Float64MultiArray of the vehicle's gearing [collective, cyclic_longitudinal, cyclic_lateral, pedals] for the model-based margin; empty = pao.gearing"
     ),
     spec!(
         "rt_priority",
@@ -404,7 +465,75 @@ pub fn validate(v: &BTreeMap<String, ParameterValue>) -> Result<NodeParams, Para
             ))
         }
     };
+    let pao_online = match get(v, "pao.online") {
+        V::Boolean(b) => *b,
+        other => {
+            return Err(perr(
+                "pao.online",
+                format!("expected a bool, got {other:?}"),
+            ))
+        }
+    };
+    let mut pao_dither_rad = [0.0; 3];
+    for (d, axis) in pao_dither_rad.iter_mut().zip(super::step::INCEPTOR_OUTPUTS) {
+        let name = format!("pao.dither.{axis}");
+        *d = number(v, &name)?;
+        // 0.05 rad (3 deg) would no longer be a probe but a control input.
+        if !(*d >= 0.0 && *d <= 0.05) {
+            return Err(perr(&name, format!("must be 0..=0.05 rad, got {d}")));
+        }
+    }
+    if pao_online && pao_dither_rad.iter().all(|d| *d == 0.0) {
+        return Err(perr(
+            "pao.online",
+            "needs a non-zero pao.dither.<axis> on at least one axis".to_string(),
+        ));
+    }
+    let hold = integer(v, "pao.dither.hold_steps")?;
+    if !(1..=1000).contains(&hold) {
+        return Err(perr(
+            "pao.dither.hold_steps",
+            format!("must be 1..=1000, got {hold}"),
+        ));
+    }
+    let pao_window_s = positive(v, "pao.window_s")?;
+    let pao_segment_s = positive(v, "pao.segment_s")?;
+    if pao_window_s < 2.0 * pao_segment_s || pao_window_s > 600.0 {
+        return Err(perr(
+            "pao.window_s",
+            format!(
+                "must be at least two segments (pao.segment_s = {pao_segment_s}) and at most 600 s, got {pao_window_s}"
+            ),
+        ));
+    }
+    let pao_min_coherence = number(v, "pao.min_coherence")?;
+    if !(0.0..=1.0).contains(&pao_min_coherence) {
+        return Err(perr(
+            "pao.min_coherence",
+            format!("must be 0..=1, got {pao_min_coherence}"),
+        ));
+    }
+    let (pao_warn, pao_error) = (positive(v, "pao.warn")?, positive(v, "pao.error")?);
+    if pao_error > pao_warn {
+        return Err(perr(
+            "pao.error",
+            format!("must not exceed pao.warn ({pao_warn}), got {pao_error}"),
+        ));
+    }
+    let gearing_topic = string(v, "gearing_topic")?;
+    if !gearing_topic.is_empty() {
+        topic(v, "gearing_topic")?;
+    }
     Ok(NodeParams {
+        pao_online,
+        pao_dither_rad,
+        pao_dither_hold_steps: hold as u32,
+        pao_window_s,
+        pao_segment_s,
+        pao_min_coherence,
+        pao_warn,
+        pao_error,
+        gearing_topic,
         model: string(v, "model")?,
         export_discrete_model: string(v, "export_discrete_model")?,
         mode,
@@ -483,6 +612,13 @@ mod tests {
             ("input_topic", V::String("bad topic".into())),
             ("rt_priority", V::Integer(200)),
             ("use_sim_time", V::Integer(1)),
+            ("pao.online", V::String("yes".into())),
+            ("pao.dither.collective", V::Double(0.5)),
+            ("pao.dither.hold_steps", V::Integer(0)),
+            ("pao.window_s", V::Double(5.0)),
+            ("pao.min_coherence", V::Double(1.5)),
+            ("pao.error", V::Double(2.0)),
+            ("gearing_topic", V::String("bad topic".into())),
         ];
         for (name, value) in cases {
             let e = with(&[(name, value.clone())]).unwrap_err();

@@ -9,6 +9,7 @@ use thiserror::Error;
 pub use super::input_hold::Reject;
 use super::input_hold::{HoldCounters, InputHold, Stamped};
 use super::modal_form::modal_form;
+use super::pao_dither::Dither;
 use super::step_kernel::{DenseKernel, ModalKernel};
 use crate::lti::{StateSpace, TimeDomain};
 
@@ -80,6 +81,10 @@ pub struct StepResult {
     pub input_age_s: f64,
     /// True while the held input is decaying after a timeout.
     pub timed_out: bool,
+    /// The model input of this step, in [`ACCEL_CHANNELS`] order (held, decayed).
+    pub input: [f64; 6],
+    /// The probing dither included in `inceptors` (zeros when off; see `pao_dither`).
+    pub dither: [f64; 3],
 }
 
 /// Which kernel a [`DiscreteStepper`] may use.
@@ -195,6 +200,7 @@ pub struct PilotCore {
     output_source: [Option<usize>; 3],
     u: Vec<f64>,
     hold: InputHold<6>,
+    dither: Dither,
     clamped: u64,
     nonfinite_output: u64,
     step_count: u64,
@@ -259,6 +265,7 @@ impl PilotCore {
             input_channel,
             output_source,
             hold,
+            dither: Dither::off(),
             clamped: 0,
             nonfinite_output: 0,
             step_count: 0,
@@ -283,6 +290,12 @@ impl PilotCore {
 
     pub fn steps(&self) -> u64 {
         self.step_count
+    }
+
+    /// Adds `dither` to the outputs from the next step on, on the inceptor fields the
+    /// model drives (the others stay 0).
+    pub fn set_dither(&mut self, dither: Dither) {
+        self.dither = dither;
     }
 
     /// Which inceptor fields the model drives.
@@ -321,6 +334,15 @@ impl PilotCore {
             self.stepper.reset();
             out = [0.0; 3];
         }
+        // The dither enters before the limits, as any other output would.
+        let mut dither = self.dither.sample();
+        for ((o, r), src) in out.iter_mut().zip(&mut dither).zip(self.output_source) {
+            if src.is_some() {
+                *o += *r;
+            } else {
+                *r = 0.0;
+            }
+        }
         for (o, lim) in out.iter_mut().zip(self.cfg.output_limits) {
             if o.abs() > lim {
                 *o = o.clamp(-lim, lim);
@@ -334,6 +356,8 @@ impl PilotCore {
             fresh_received_mono_ns: held.fresh_received_mono_ns,
             input_age_s: held.age_s,
             timed_out: held.timed_out,
+            input: held.values,
+            dither,
         }
     }
 

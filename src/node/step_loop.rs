@@ -13,7 +13,8 @@ use std::sync::Arc;
 use rtrb::{Consumer, Producer};
 
 use super::loop_telemetry::{LoopStats, StepTiming};
-use super::step::{Counters, PilotCore, Sample};
+use super::pao_tap::{TapSample, TapWriter};
+use super::step::{Counters, PilotCore, Sample, StepResult};
 use super::timing;
 
 /// What one step produced, for the publisher and the diagnostics.
@@ -98,6 +99,8 @@ pub struct StepLoop {
     pub stats: Arc<SharedStats>,
     /// Signalled after each step; only the wall publisher polls it.
     pub wake_publisher: EventFd,
+    /// The PAO monitor's tap (online margin on): one sample per step, wait-free.
+    pub tap: Option<TapWriter>,
     output_dropped: u64,
 }
 
@@ -115,7 +118,19 @@ impl StepLoop {
             output,
             stats,
             wake_publisher,
+            tap: None,
             output_dropped: 0,
+        }
+    }
+
+    fn tap(&self, r: &StepResult) {
+        if let Some(tap) = &self.tap {
+            tap.push(&TapSample {
+                accel: r.input,
+                deflection: r.inceptors,
+                dither: r.dither,
+                stamp_ns: r.input_stamp_ns,
+            });
         }
     }
 
@@ -140,6 +155,7 @@ impl StepLoop {
             let _ = self.core.accept(&s);
         }
         let r = self.core.step(true);
+        self.tap(&r);
         let done = timing::monotonic_ns();
         self.emit(StepRecord {
             step: self.core.steps(),
@@ -169,6 +185,7 @@ impl StepLoop {
                 continue;
             }
             let r = self.core.step(false);
+            self.tap(&r);
             let done = timing::monotonic_ns();
             self.emit(StepRecord {
                 step: self.core.steps(),

@@ -1,0 +1,112 @@
+//! The online PAO margin on the real loop, without DDS: pilot_node's core (the embedded
+//! default pilot, ZOH at 1 ms, with its probing dither) and puma_node's core (the nonlinear
+//! Puma at hover, collective fed back with gearing G, cyclic not) stepped in lockstep
+//! exactly as the two nodes do over DDS, the tap samples fed to the live monitor's
+//! estimator, and the estimate compared with the model-based margin of the linearized
+//! loop (`closed_loop::axis_margin`: critical gearing / G).
+use biopilot::closed_loop::{axis_margin, default_pilot, default_vehicle};
+use biopilot::node::app::PAO_BAND_HZ;
+use biopilot::node::discretize_model;
+use biopilot::node::pao_dither::Dither;
+use biopilot::node::pao_live::estimators;
+use biopilot::node::pao_tap::TapSample;
+use biopilot::node::step::{CoreConfig as PilotConfig, PilotCore, Sample};
+use biopilot::vehicle::Params;
+use biopilot::vehicle_node::core::{CoreConfig, InceptorSample, VehicleCore};
+use biopilot::vehicle_node::excitation::Excitation;
+
+const DT: f64 = 1e-3;
+
+/// `seconds` of the lockstep loop at collective gearing `g`; the tap samples.
+fn lockstep(g: f64, seconds: f64, dither: f64) -> Vec<TapSample> {
+    let pilot = default_pilot().model;
+    let d = discretize_model::at_step(&pilot, DT).unwrap();
+    let mut p = PilotCore::new(
+        &d,
+        PilotConfig {
+            max_input: 200.0,
+            output_limits: [0.5; 3],
+            input_timeout_s: 0.1,
+            input_decay_tau_s: 0.05,
+        },
+    )
+    .unwrap();
+    p.set_dither(Dither::new([dither, 0.0, 0.0], 8).unwrap());
+    let params = Params {
+        gearing: [g, 0.0, 0.0, 0.0],
+        ..Default::default()
+    };
+    let mut v = VehicleCore::new(CoreConfig {
+        speed_kt: 0.0,
+        params,
+        dt: DT,
+        max_input: 0.5,
+        input_timeout_s: 0.1,
+        input_decay_tau_s: 0.05,
+        excitation: Excitation::default(),
+    })
+    .unwrap();
+    let n = (seconds / DT) as usize;
+    let mut out = Vec::with_capacity(n);
+    let mut accel = v.output();
+    for k in 0..n as i64 {
+        p.accept(&Sample {
+            stamp_ns: k,
+            values: accel,
+            received_mono_ns: 0,
+        })
+        .unwrap();
+        let r = p.step(false);
+        out.push(TapSample {
+            accel: r.input,
+            deflection: r.inceptors,
+            dither: r.dither,
+            stamp_ns: k,
+        });
+        v.accept(&InceptorSample {
+            stamp_ns: k,
+            values: r.inceptors,
+            received_mono_ns: 0,
+        })
+        .unwrap();
+        accel = v
+            .step(false)
+            .unwrap_or_else(|| panic!("vehicle stopped at {:?}", v.health()))
+            .accel;
+    }
+    out
+}
+
+#[test]
+fn online_collective_margin_tracks_the_linearized_loop_within_fifteen_percent() {
+    let lin = axis_margin(
+        &default_vehicle().unwrap().model,
+        &default_pilot().model,
+        &[1.0, 0.0, 0.0, 0.0],
+        "collective",
+        PAO_BAND_HZ,
+    )
+    .unwrap();
+    let g_crit = lin.critical_gearing.expect("a collective crossover");
+    let f_crit = lin.critical_freq_hz.unwrap();
+    // The node's defaults: 16.384 s segments (0.061 Hz: the 1 Hz lag-yaw crossing is sharp,
+    // 4 s segments smear it and read the margin 60 % high), 60 s of signal.
+    let est = estimators([0.002, 0.0, 0.0], DT, 16.384, PAO_BAND_HZ, 0.3);
+    assert_eq!(est.len(), 1);
+    for frac in [0.4, 0.7, 0.9] {
+        let g = frac * g_crit;
+        // The last 60 s of 70: the first seconds are the loop settling from rest.
+        let s = lockstep(g, 70.0, 0.002);
+        let e = est[0].1.estimate(&s[10_000..], "collective").unwrap();
+        let m = e.gain_margin.expect("an online crossover");
+        let truth = g_crit / g;
+        eprintln!(
+            "G {g:.3} (critical {g_crit:.3} at {f_crit:.2} Hz): online margin {m:.3} at {:.2} Hz, \
+             confidence {:.2}; model {truth:.3}",
+            e.critical_freq_hz.unwrap(),
+            e.confidence
+        );
+        assert!((m - truth).abs() / truth < 0.15, "G {g}: {m} vs {truth}");
+        assert!((e.critical_freq_hz.unwrap() - f_crit).abs() < 0.25);
+    }
+}
