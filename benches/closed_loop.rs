@@ -1,11 +1,16 @@
 //! Real-time factor of the in-process coupled simulation (issue 8: >= 10x at 1 ms): one
 //! closed-loop step = pilot output + travel limits + one RK4 step of the nonlinear Puma
 //! (4 derivative evaluations) + pilot state update, from the settled hover trim, for the
-//! embedded default pilot (3 states) and the arms-only musculoskeletal pilot (PT task).
+//! embedded default pilot (since issue 6 the 18-state reduced full pilot,
+//! `models/pilot-default.json`), the previous 3-state Mayo 1989 default (labelled
+//! comparison, `models/pilot-default-mayo1989.json`) and the arms-only musculoskeletal
+//! pilot (PT task).
 //! Real-time factor = 1 ms / (wall time per step).
 use std::hint::black_box;
 
 use biopilot::closed_loop::{default_pilot, ClosedLoop, LoopSettings, Scenario, TrimmedVehicle};
+use biopilot::model_file::ModelFile;
+use biopilot::node::default_model::MAYO_MODEL_JSON;
 use biopilot::pilot::arms::{bdft_arms, ArmsConfig};
 use biopilot::pilot::muscle::Task;
 use biopilot::vehicle::Params;
@@ -14,9 +19,18 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 fn bench(c: &mut Criterion) {
     let tv = TrimmedVehicle::new(Params::default(), 0.0).expect("hover trim");
     let arms = bdft_arms(Task::PT, 0.5, &ArmsConfig::shipped().unwrap()).unwrap();
+    let mayo = ModelFile::from_json_str(MAYO_MODEL_JSON, "models/pilot-default-mayo1989.json")
+        .expect("embedded Mayo model")
+        .model;
     let sc: Scenario = "bounce".parse().unwrap();
     let mut g = c.benchmark_group("closed_loop_step_1ms");
-    for (name, pilot) in [("default_pilot", default_pilot().model), ("arms_pt", arms)] {
+    let default = default_pilot().model;
+    let default_name = format!("default_pilot_{}_states", default.n_states());
+    for (name, pilot) in [
+        (default_name.as_str(), default),
+        ("mayo1989_3_states", mayo),
+        ("arms_pt", arms),
+    ] {
         let st = LoopSettings {
             gearing: [0.8; 4],
             ..Default::default()

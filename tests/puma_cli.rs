@@ -128,3 +128,17 @@ fn gearing_takes_one_comma_list_of_four() {
     assert_eq!(short.status.code(), Some(1), "an error exit, not a panic");
     assert!(String::from_utf8_lossy(&short.stderr).contains("--gearing needs 4 values"));
 }
+
+#[test]
+fn izz_scale_must_be_positive() {
+    for bad in ["--izz-scale=0", "--izz-scale=-2", "--izz-scale=nan"] {
+        let out = Command::cargo_bin("biopilot")
+            .unwrap()
+            .args(["puma", "trim", bad])
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{bad}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--izz-scale"), "{bad}: {err}");
+    }
+}

@@ -36,6 +36,10 @@ pub struct VehicleArgs {
     /// Gearing ratio G per axis: collective,cyclic_longitudinal,cyclic_lateral,pedals
     #[arg(long, value_delimiter = ',', default_values_t = [1.0, 1.0, 1.0, 1.0])]
     pub gearing: Vec<f64>,
+    /// Sensitivity study: multiply the aircraft's yaw inertia Izz (H1: 25889 kg m^2) by K.
+    /// A large K removes the collective lag -> airframe yaw -> seat sway path (docs/puma.md)
+    #[arg(long, default_value_t = 1.0, value_name = "K")]
+    pub izz_scale: f64,
 }
 
 #[derive(Args, Debug)]
@@ -63,6 +67,12 @@ fn params(v: &VehicleArgs) -> Result<Params> {
     p.scas.enabled = v.scas == OnOff::On;
     anyhow::ensure!(v.gearing.len() == 4, "--gearing needs 4 values");
     p.gearing = [v.gearing[0], v.gearing[1], v.gearing[2], v.gearing[3]];
+    anyhow::ensure!(
+        v.izz_scale.is_finite() && v.izz_scale > 0.0,
+        "--izz-scale must be a positive number, got {}",
+        v.izz_scale
+    );
+    p.airframe.izz *= v.izz_scale;
     p.validate()?;
     Ok(p)
 }
