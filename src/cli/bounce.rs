@@ -4,8 +4,9 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
+use biopilot::closed_loop::rotor_frames_plot::{self, rotor_frames_svg};
 use biopilot::closed_loop::{
-    self, axis_margin, track_mode, LoopSettings, Scenario, TrimmedVehicle,
+    self, axis_margin, rotor_frames, track_mode, LoopSettings, Scenario, TrimmedVehicle,
 };
 use biopilot::plot::panels_plot;
 use biopilot::vehicle::Params;
@@ -44,6 +45,21 @@ pub struct BounceArgs {
     /// Write the root locus (frequency and damping against gearing) as .svg or .png
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Draw frames of the rotor motion during the limit cycle (paper Figure 7) as .svg
+    /// (or .png): the nonlinear loop, collective fed back only, at --frames-factor x the
+    /// critical gearing for --duration s; the last complete coning cycle
+    #[arg(long, value_name = "FILE.svg")]
+    pub frames: Option<PathBuf>,
+    /// Collective gearing of the frames run, as a multiple of the critical gearing
+    #[arg(long, default_value_t = 2.0)]
+    pub frames_factor: f64,
+    /// Number of frames through one oscillation cycle
+    #[arg(long, default_value_t = 5)]
+    pub frames_count: usize,
+    /// Drawing factor on the flap and lag perturbations about their cycle means (1: as
+    /// simulated)
+    #[arg(long, default_value_t = 1.0)]
+    pub frames_exaggeration: f64,
     #[arg(long)]
     pub json: bool,
 }
@@ -129,6 +145,10 @@ pub fn run(a: &BounceArgs) -> Result<()> {
             }));
         }
     }
+    let frames = match &a.frames {
+        Some(path) => Some(draw_frames(a, path, &pname, &pilot, m.critical_gearing)?),
+        None => None,
+    };
     if let Some(p) = &a.plot {
         if locus.len() >= 2 {
             let x: Vec<f64> = locus.iter().map(|l| l.gearing).collect();
@@ -160,7 +180,7 @@ pub fn run(a: &BounceArgs) -> Result<()> {
     if a.json {
         return print_json(&json!({
             "pilot": pname, "vehicle": vname, "band_hz": [BAND_HZ.0, BAND_HZ.1],
-            "margin": m, "locus": locus, "confirm": confirm,
+            "margin": m, "locus": locus, "confirm": confirm, "frames": frames,
             "branch": branch.as_ref().map(|((k, f), l)| json!({
                 "critical_gearing": k, "critical_freq_hz": f, "locus": l,
             })),
@@ -216,5 +236,60 @@ pub fn run(a: &BounceArgs) -> Result<()> {
     for c in &confirm {
         println!("time check: {c}");
     }
+    if let Some(f) = &frames {
+        let n = |k: &str| f[k].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "rotor frames: {} at collective gearing {} ({} x critical), cycle {} Hz, coning {} +- {} deg{}",
+            f["file"].as_str().unwrap_or(""),
+            num(n("gearing")),
+            num(n("factor")),
+            num(1.0 / n("period_s")),
+            num(n("coning_mean_rad").to_degrees()),
+            num(n("coning_amplitude_rad").to_degrees()),
+            if f["saturated"].as_bool() == Some(true) { ", collective on its travel limits" } else { "" }
+        );
+    }
     Ok(())
+}
+
+/// The limit-cycle frames (`closed_loop::rotor_frames`) at `frames_factor` x the critical
+/// collective gearing, drawn to `path`; returns their summary for the output.
+fn draw_frames(
+    a: &BounceArgs,
+    path: &std::path::Path,
+    pname: &str,
+    pilot: &biopilot::lti::StateSpace,
+    critical: Option<f64>,
+) -> Result<serde_json::Value> {
+    rotor_frames_plot::check_request(path, a.frames_exaggeration)?;
+    let gc = critical.context("no critical gearing: no limit cycle to draw")?;
+    anyhow::ensure!(
+        a.frames_factor.is_finite() && a.frames_factor > 1.0,
+        "--frames-factor {}: must be > 1 (above the critical gearing)",
+        a.frames_factor
+    );
+    let tv = TrimmedVehicle::new(Params::default(), 0.0)?;
+    let sc: Scenario = "bounce".parse()?;
+    // Collective motion fed back only (the paper's bounce is a collective-axis loop; with
+    // the cyclics fed back the full pilot's hover departs in roll instead).
+    let g = [a.frames_factor * gc, 0.0, 0.0, 0.0];
+    let st = LoopSettings {
+        gearing: g,
+        ..Default::default()
+    };
+    let rf = rotor_frames::capture(&tv, pilot, st, &sc, a.duration, a.frames_count)?;
+    rotor_frames_svg(
+        path,
+        &rf,
+        a.frames_exaggeration,
+        &format!("Rotor frames ({pname})"),
+    )?;
+    eprintln!("wrote {}", path.display());
+    Ok(json!({
+        "file": path.display().to_string(), "gearing": g[0], "factor": a.frames_factor,
+        "period_s": rf.period_s, "cycle_start_s": rf.cycle_start_s,
+        "coning_mean_rad": rf.coning_mean, "coning_amplitude_rad": rf.coning_amplitude,
+        "saturated": rf.saturated, "exaggeration": a.frames_exaggeration,
+        "lag_mean_rad": rf.lag_mean, "frames": rf.frames,
+    }))
 }

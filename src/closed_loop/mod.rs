@@ -7,6 +7,8 @@ pub mod error;
 pub mod linear;
 pub mod mimo;
 pub mod pilot;
+pub mod rotor_frames;
+pub mod rotor_frames_plot;
 pub mod scenario;
 pub mod sim;
 

@@ -241,6 +241,14 @@ impl ClosedLoop {
     pub fn settings(&self) -> &LoopSettings {
         &self.settings
     }
+    /// The vehicle state x_k at `time()` (layout: `vehicle_model().layout()`), read by the
+    /// rotor frames (`closed_loop::rotor_frames`).
+    pub fn vehicle_state(&self) -> &[f64] {
+        &self.x
+    }
+    pub fn vehicle_model(&self) -> &Model {
+        &self.model
+    }
 
     /// One step with the disturbance `d` (inceptor-equivalent, rad, per vehicle input).
     /// Allocation-free. Returns the sample at the start of the step.
