@@ -233,3 +233,22 @@ fn the_sway_path_goes_through_airframe_yaw() {
     assert!(ay(&stiff.lin) < 0.15 * ay(&c.lin));
     assert!((az(&stiff.lin) / az(&c.lin) - 1.0).abs() < 0.15);
 }
+
+#[test]
+fn the_low_frequency_collective_coupling_needs_the_yaw_path() {
+    // docs/closed_loop.md: with the default (full) pilot the collective loop crosses first
+    // near 1.1 Hz, under nominal gearing; without airframe yaw only the 4 Hz bounce is left.
+    use biopilot::closed_loop::{axis_margin, default_pilot};
+    let pilot = default_pilot().model;
+    let crit = |v: &StateSpace| {
+        let m = axis_margin(v, &pilot, &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
+        (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap())
+    };
+    let mut p = Params::default();
+    p.airframe.izz *= 100.0;
+    let (g0, f0) = crit(&case().lin);
+    let (g1, f1) = crit(&linearized(p).lin);
+    eprintln!("collective critical gearing {g0:.3} at {f0:.2} Hz; yaw x100: {g1:.3} at {f1:.2} Hz");
+    assert!(g0 < 1.0 && (0.9..1.3).contains(&f0));
+    assert!(g1 > 2.0 && (3.0..5.0).contains(&f1));
+}
