@@ -75,8 +75,11 @@ fn rev_average(y: &[f64], w: usize) -> Vec<f64> {
 fn nonlinear_coupled_run_matches_the_coupled_linearization() {
     // Default (full) pilot: the loop is unstable above G = 0.44 (a 1.1 Hz mode, damping -0.03
     // at 0.5, -0.14 at 1), which magnifies the small differences between the azimuth-averaged
-    // linearization and the periodic nonlinear model over the 3 s compared.
-    for (g, tol) in [(0.0, 0.02), (0.5, 0.02), (1.0, 0.1)] {
+    // linearization and the periodic nonlinear model over the 3 s compared. (Since the
+    // simulation starts from puma_node's start, elastic modes at their static deflection
+    // rather than settled by a damped run: G = 0 1.7 % (unchanged), 0.5 2.2 % (was 1.7 %),
+    // 1 10.4 % (was 7.7 %).)
+    for (g, tol) in [(0.0, 0.02), (0.5, 0.03), (1.0, 0.12)] {
         compare(g, tol);
     }
 }

@@ -83,7 +83,9 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         Some(f) => read_inputs(f, a.steps)?,
         None => vec![[0.0; 3]; a.steps],
     };
-    let mut core = VehicleCore::new(core_config(&p)).map_err(anyhow::Error::msg)?;
+    let mut core = VehicleCore::new(core_config(&p))
+        .and_then(|c| c.with_gearing_ramp(p.gearing_ramp))
+        .map_err(anyhow::Error::msg)?;
     let mut out = String::new();
     out.push_str("step,t,accel_x,accel_y,accel_z,ang_accel_x,ang_accel_y,ang_accel_z\n");
     let mut row = |k: u64, t: f64, y: [f64; 6]| {

@@ -3,10 +3,12 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use biopilot::closed_loop::{self, LoopSettings, Scenario, TrimmedVehicle};
+use biopilot::closed_loop::gearing_ramp::AXES;
+use biopilot::closed_loop::{self, GearingRamp, LoopSettings, Scenario, TrimmedVehicle};
 use biopilot::model_file::write_atomic;
 use biopilot::plot::panels_plot;
 use biopilot::vehicle::Params;
+use biopilot::vehicle_node::excitation::{Excitation, Kind};
 use clap::Args;
 use serde_json::json;
 
@@ -18,6 +20,18 @@ pub struct SimArgs {
     /// bounce (collective pulse) or roll-doublet (lateral cyclic doublet, paper Figure 8)
     #[arg(long)]
     pub scenario: String,
+    /// Replace the scenario's forced input by a `puma_node` excitation:
+    /// TYPE:CHANNEL:AMPLITUDE:START_S:DURATION_S[:FREQ_HZ[:FREQ_END_HZ]] (the
+    /// `excitation.*` parameters; TYPE step|doublet|sine|sweep)
+    #[arg(long, value_name = "SPEC")]
+    pub excitation: Option<String>,
+    /// Ramp the gearing linearly: RATE[:START_S[:MAX]] (1/s from START_S, default 0, capped
+    /// at MAX, default 10), on the axes of --gearing-ramp-axis (`puma_node`'s gearing_ramp.*)
+    #[arg(long, value_name = "RATE[:START[:MAX]]")]
+    pub gearing_ramp: Option<String>,
+    /// Axis (or comma-separated axes) the ramp applies to
+    #[arg(long, default_value = "collective")]
+    pub gearing_ramp_axis: String,
     #[command(flatten)]
     pub pilot: PilotArgs,
     /// Gearing of every pilot axis relative to nominal; several (comma-separated, or
@@ -48,8 +62,98 @@ pub struct SimArgs {
     pub json: bool,
 }
 
+/// Parses --excitation (see [`SimArgs::excitation`]); the excitation's own checks apply.
+pub fn parse_excitation(spec: &str) -> Result<Excitation> {
+    let f: Vec<&str> = spec.split(':').collect();
+    anyhow::ensure!(
+        (5..=7).contains(&f.len()),
+        "--excitation {spec}: expected TYPE:CHANNEL:AMPLITUDE:START_S:DURATION_S[:FREQ_HZ[:FREQ_END_HZ]]"
+    );
+    let kind = Kind::parse(f[0]).ok_or_else(|| {
+        anyhow::anyhow!(
+            "--excitation type '{}': expected none, step, doublet, sine or sweep",
+            f[0]
+        )
+    })?;
+    let axis = AXES.iter().position(|a| *a == f[1]).ok_or_else(|| {
+        anyhow::anyhow!(
+            "--excitation channel '{}': expected one of {}",
+            f[1],
+            AXES.join(", ")
+        )
+    })?;
+    let num = |i: usize, what: &str| -> Result<f64> {
+        f[i].parse::<f64>()
+            .map_err(|_| anyhow::anyhow!("--excitation {what} '{}' is not a number", f[i]))
+    };
+    let d = Excitation::default();
+    let e = Excitation {
+        kind,
+        axis,
+        amplitude: num(2, "amplitude")?,
+        start_s: num(3, "start_s")?,
+        duration_s: num(4, "duration_s")?,
+        frequency_hz: if f.len() > 5 {
+            num(5, "frequency_hz")?
+        } else {
+            d.frequency_hz
+        },
+        frequency_end_hz: if f.len() > 6 {
+            num(6, "frequency_end_hz")?
+        } else {
+            d.frequency_end_hz
+        },
+    };
+    e.validate()
+        .map_err(|r| anyhow::anyhow!("--excitation: {r}"))?;
+    anyhow::ensure!(
+        e.amplitude.abs() <= 0.35,
+        "--excitation amplitude {}: at most 0.35 rad",
+        e.amplitude
+    );
+    Ok(e)
+}
+
+/// Parses --gearing-ramp RATE[:START[:MAX]] on `axes` (comma-separated names).
+pub fn parse_ramp(spec: &str, axes: &str) -> Result<GearingRamp> {
+    let f: Vec<&str> = spec.split(':').collect();
+    anyhow::ensure!(
+        (1..=3).contains(&f.len()),
+        "--gearing-ramp {spec}: expected RATE[:START_S[:MAX]]"
+    );
+    let num = |i: usize| -> Result<f64> {
+        f[i].parse::<f64>()
+            .map_err(|_| anyhow::anyhow!("--gearing-ramp: '{}' is not a number", f[i]))
+    };
+    let mut r = GearingRamp::default();
+    let rate = num(0)?;
+    if f.len() > 1 {
+        r.start_s = num(1)?;
+    }
+    if f.len() > 2 {
+        r.max = num(2)?;
+    }
+    for name in axes.split(',') {
+        let k = AXES.iter().position(|a| *a == name.trim()).ok_or_else(|| {
+            anyhow::anyhow!(
+                "--gearing-ramp-axis '{name}': expected one of {}",
+                AXES.join(", ")
+            )
+        })?;
+        r.rate[k] = rate;
+    }
+    Ok(r)
+}
+
 pub fn run(a: &SimArgs) -> Result<()> {
-    let sc: Scenario = a.scenario.parse()?;
+    let mut sc: Scenario = a.scenario.parse()?;
+    if let Some(e) = &a.excitation {
+        sc = Scenario::Excitation(parse_excitation(e)?);
+    }
+    let ramp = match &a.gearing_ramp {
+        Some(r) => parse_ramp(r, &a.gearing_ramp_axis)?,
+        None => GearingRamp::default(),
+    };
     let gs = parse_gearings(&a.gearing)?;
     let (pname, pilot) = pilot_model(&a.pilot)?;
     let tv = TrimmedVehicle::new(Params::default(), 0.0)?;
@@ -68,6 +172,7 @@ pub fn run(a: &SimArgs) -> Result<()> {
         let st = LoopSettings {
             dt: a.dt,
             gearing,
+            ramp,
             ..Default::default()
         };
         runs.push(closed_loop::run(&tv, &pilot, st, &sc, a.duration, a.every)?);
@@ -133,8 +238,13 @@ fn plot(
             .map(|r| r.samples[..n].iter().map(f).collect())
             .collect()
     };
-    let panels: Vec<(String, Vec<Vec<f64>>)> = match sc {
-        Scenario::RollDoublet { .. } => vec![
+    let lateral = match sc {
+        Scenario::Bounce { .. } => false,
+        Scenario::RollDoublet { .. } => true,
+        Scenario::Excitation(e) => e.axis != 0,
+    };
+    let panels: Vec<(String, Vec<Vec<f64>>)> = match lateral {
+        true => vec![
             ("Roll rate p [deg/s]".into(), col(&|s| s.y[6].to_degrees())),
             ("Roll angle [deg]".into(), col(&|s| s.roll.to_degrees())),
             (
@@ -143,7 +253,7 @@ fn plot(
             ),
             ("Seat lateral accel [m/s^2]".into(), col(&|s| s.y[1])),
         ],
-        Scenario::Bounce { .. } => vec![
+        false => vec![
             ("Seat vertical accel [m/s^2]".into(), col(&|s| s.y[2])),
             (
                 "Collective, pilot [deg]".into(),

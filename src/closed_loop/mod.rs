@@ -4,6 +4,7 @@
 //! closed loop, loop-at-a-time margins, root locus; `mimo`: characteristic loci of the
 //! cyclic pair). See docs/closed_loop.md.
 pub mod error;
+pub mod gearing_ramp;
 pub mod linear;
 pub mod mimo;
 pub mod pilot;
@@ -11,6 +12,7 @@ pub mod scenario;
 pub mod sim;
 
 pub use error::{ClosedLoopError, Result};
+pub use gearing_ramp::GearingRamp;
 pub use linear::{
     axis_loop, axis_margin, closed_loop, track_mode, AxisMargin, Gearing, LocusPoint,
 };

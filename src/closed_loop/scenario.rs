@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 use std::str::FromStr;
 
 use crate::lti::StateSpace;
+use crate::vehicle_node::excitation::{Excitation, Kind};
 
 use super::error::{ClosedLoopError, Result};
 use super::sim::{ClosedLoop, LoopSettings, Sample, TrimmedVehicle};
@@ -27,6 +28,9 @@ pub enum Scenario {
         start: f64,
         half: f64,
     },
+    /// Any `puma_node` excitation (`excitation.*` parameters): the same waveform code, so a
+    /// run of `biopilot sim` and a DDS run with the same excitation get the same input.
+    Excitation(Excitation),
 }
 
 impl FromStr for Scenario {
@@ -55,35 +59,46 @@ impl Scenario {
         match self {
             Scenario::Bounce { .. } => "bounce",
             Scenario::RollDoublet { .. } => "roll-doublet",
+            Scenario::Excitation(_) => "excitation",
         }
     }
 
-    /// The forced input at time `t`.
-    pub fn disturbance(&self, t: f64) -> [f64; 4] {
-        let mut d = [0.0; 4];
+    /// The scenario as a `puma_node` excitation (the pulse is a `step` of finite duration,
+    /// the doublet a `doublet` of twice the half length).
+    pub fn excitation(&self) -> Excitation {
+        let e = Excitation::default();
         match *self {
             Scenario::Bounce {
                 amplitude,
                 start,
                 width,
-            } => {
-                if t >= start && t < start + width {
-                    d[0] = amplitude;
-                }
-            }
+            } => Excitation {
+                kind: Kind::Step,
+                axis: 0,
+                amplitude,
+                start_s: start,
+                duration_s: width,
+                ..e
+            },
             Scenario::RollDoublet {
                 amplitude,
                 start,
                 half,
-            } => {
-                if t >= start && t < start + half {
-                    d[2] = amplitude;
-                } else if t >= start + half && t < start + 2.0 * half {
-                    d[2] = -amplitude;
-                }
-            }
+            } => Excitation {
+                kind: Kind::Doublet,
+                axis: 2,
+                amplitude,
+                start_s: start,
+                duration_s: 2.0 * half,
+                ..e
+            },
+            Scenario::Excitation(x) => x,
         }
-        d
+    }
+
+    /// The forced input at time `t` (evaluated by `puma_node`'s waveform code).
+    pub fn disturbance(&self, t: f64) -> [f64; 4] {
+        self.excitation().increments(t)
     }
 }
 
@@ -115,6 +130,10 @@ pub fn run(
     if record_every == 0 {
         return Err(ClosedLoopError::Input("record_every must be >= 1".into()));
     }
+    scenario
+        .excitation()
+        .validate()
+        .map_err(ClosedLoopError::Input)?;
     let mut cl = ClosedLoop::new(vehicle, pilot, settings.clone())?;
     let n = (duration / settings.dt).round() as usize;
     let mut samples = Vec::with_capacity(n / record_every + 1);

@@ -1,18 +1,26 @@
 //! The coupled nonlinear simulation: the pilot model (ZOH-discretized at the step) and the
-//! nonlinear SA330 model (RK4) advanced together in one process, deterministically.
+//! nonlinear SA330 model (RK4) advanced together in one process, deterministically, with the
+//! conventions of the DDS pair `pilot_node` + `puma_node` in lockstep (docs/closed_loop.md,
+//! "Timing"), so that the two agree sample for sample.
 //!
-//! One step k -> k+1 at step dt (default 1 ms):
+//! One step k -> k+1 at step dt (default 1 ms), t_k = k dt:
 //! 1. theta_k = sat(C x_p,k + D y_k): the pilot's inceptor rotations, clamped to the travel
 //!    limits (`y_k` needs the vehicle outputs at x_k first only when D != 0; without
-//!    feedthrough no extra evaluation is made).
-//! 2. u_k = d_k + G (.) theta_k: the inceptor signal the vehicle's control system receives,
-//!    with d_k the scenario's disturbance (a forced input, not fed through the pilot) and G the
-//!    gearing per axis relative to the vehicle's nominal one (G = 0: the inceptor motion is
-//!    not fed back, the paper's "baseline").
+//!    feedthrough no extra evaluation is made). `pilot_node`: the answer to the acceleration
+//!    sample stamped t_k, itself stamped t_k.
+//! 2. u_k = d_k + G(t_k) (.) theta_k: the inceptor signal the vehicle's control system receives,
+//!    with d_k the scenario's disturbance (a forced input, not fed through the pilot, not
+//!    geared) and G the gearing per axis relative to the vehicle's nominal one (G = 0: the
+//!    inceptor motion is not fed back, the paper's "baseline"), ramped by `settings.ramp`.
+//!    `puma_node`: the same expression, excitation for d.
 //! 3. RK4 over [t_k, t_k + dt] with u_k held; the vehicle's seat accelerations do not depend
 //!    directly on u (the inceptors act through the servo states), so the outputs evaluated in
-//!    the first RK4 stage are y_k exactly.
+//!    the first RK4 stage are y_k exactly (`puma_node` evaluates them once more after the
+//!    step and publishes them stamped t_k + dt).
 //! 4. x_p,k+1 = A x_p,k + B y_k.
+//!
+//! The start is `puma_node`'s: its trim, its static elastic deflection and its trim
+//! reference (`vehicle_node::core::VehicleCore::new`).
 //!
 //! This is the sampled-data loop whose linearization is the ZOH pilot in feedback with the
 //! vehicle sampled at dt; `super::linear` analyses its continuous counterpart.
@@ -21,6 +29,7 @@ use crate::vehicle::layout::P;
 use crate::vehicle::{Inceptors, Model, Params, Rk4, Trim};
 
 use super::error::{ClosedLoopError, Result};
+use super::gearing_ramp::GearingRamp;
 use super::pilot::DiscretePilot;
 
 /// ASSUMED inceptor travel about the hover trim position, rad (symmetric). Collective: half
@@ -51,6 +60,8 @@ pub struct Sample {
     pub thrust: f64,
     /// True when some pilot channel is on its travel limit.
     pub saturated: bool,
+    /// The gearing this step used (ramped).
+    pub gearing: [f64; 4],
 }
 
 /// Settings of a coupled run.
@@ -61,6 +72,8 @@ pub struct LoopSettings {
     pub gearing: [f64; 4],
     /// Inceptor travel limits about trim, rad (> 0).
     pub travel: [f64; 4],
+    /// Gearing ramp from `gearing` (default none).
+    pub ramp: GearingRamp,
 }
 
 impl Default for LoopSettings {
@@ -69,6 +82,7 @@ impl Default for LoopSettings {
             dt: 1e-3,
             gearing: [1.0; 4],
             travel: DEFAULT_TRAVEL,
+            ramp: GearingRamp::default(),
         }
     }
 }
@@ -95,6 +109,9 @@ impl LoopSettings {
                 )));
             }
         }
+        self.ramp
+            .validate(&self.gearing)
+            .map_err(|e| ClosedLoopError::Input(e.to_string()))?;
         Ok(())
     }
 }
@@ -129,32 +146,44 @@ fn outputs_rep103(m: &Model, x: &[f64]) -> [f64; 9] {
 
 impl TrimmedVehicle {
     /// Trims the vehicle (hover: `speed_kt` = 0) with the vehicle's nominal gearing 1 (the
-    /// loop's gearing is applied by the loop) and measures the baseline outputs.
+    /// loop's gearing is applied by the loop) and starts where `puma_node` starts
+    /// (`VehicleCore::new`: trim, elastic modes at their static deflection, trim reference
+    /// = revolution mean of the outputs with the airframe held). The rates' reference is
+    /// their trim value (the airframe is held in that mean).
     pub fn new(mut params: Params, speed_kt: f64) -> Result<Self> {
+        use crate::vehicle_node::core::{CoreConfig, VehicleCore};
+        use crate::vehicle_node::excitation::Excitation;
         params.gearing = [1.0; 4];
-        let mut trim = crate::vehicle::trim(speed_kt, &params)?;
-        trim.state = settle_elastic(&params, &trim)?;
-        let mut m = Model::new(params.clone())?;
-        m.trim = trim.controls;
-        let n = m.layout().len;
-        let mut x = trim.state.clone();
-        let mut rk = Rk4::new(n);
-        let dt = trim.step_s;
-        let mut mean = [0.0; 9];
-        let u = Inceptors::default();
-        for k in 0..trim.steps_per_rev {
-            let xs = x.clone();
-            rk.step(&mut m, k as f64 * dt, dt, &mut x, &u)?;
-            let y = outputs_rep103(&m, &xs);
-            for i in 0..9 {
-                mean[i] += y[i] / trim.steps_per_rev as f64;
-            }
-        }
+        let core = VehicleCore::new(CoreConfig {
+            speed_kt,
+            params: params.clone(),
+            dt: 1e-3,
+            max_input: 0.5,
+            input_timeout_s: 0.1,
+            input_decay_tau_s: 0.05,
+            excitation: Excitation::default(),
+        })
+        .map_err(ClosedLoopError::Model)?;
+        let mut trim = core.trim().clone();
+        trim.state = core.state().to_vec();
+        let r = core.reference();
+        let x = &trim.state;
+        let baseline = [
+            r[0],
+            r[1],
+            r[2],
+            r[3],
+            r[4],
+            r[5],
+            x[P],
+            -x[P + 1],
+            -x[P + 2],
+        ];
         let baseline_attitude = [trim.attitude.phi, trim.attitude.theta];
         Ok(TrimmedVehicle {
             params,
             trim,
-            baseline: mean,
+            baseline,
             baseline_attitude,
         })
     }
@@ -163,6 +192,7 @@ impl TrimmedVehicle {
 /// Revolutions of the settling run of [`settle_elastic`].
 pub const SETTLE_REVS: usize = 8;
 
+/// (The start `biopilot sim` used before it took `puma_node`'s; kept for comparison.)
 /// The trim holds the elastic modes undeformed (docs/puma.md), so releasing them starts a
 /// lightly damped (2 %) transient at 5-27 Hz that the pilot would feel for seconds, and that
 /// is no part of any scenario. This settles them: `SETTLE_REVS` whole revolutions (the
@@ -258,13 +288,15 @@ impl ClosedLoop {
         self.pilot.output(&y, &mut theta);
         let mut saturated = false;
         let mut u = [0.0; 4];
+        let gearing = self.settings.ramp.gearing(&self.settings.gearing, t);
         for i in 0..4 {
             let lim = self.settings.travel[i];
             if theta[i].abs() > lim {
                 theta[i] = theta[i].clamp(-lim, lim);
                 saturated = true;
             }
-            u[i] = d[i] + self.settings.gearing[i] * theta[i];
+            // The order of `puma_node` (core): geared pilot plus excitation.
+            u[i] = gearing[i] * theta[i] + d[i];
         }
         let rates = [self.x[P], self.x[P + 1], self.x[P + 2]];
         let attitude = [
@@ -300,6 +332,7 @@ impl ClosedLoop {
             coning,
             thrust: self.model.out.thrust,
             saturated,
+            gearing,
         })
     }
 

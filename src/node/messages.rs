@@ -93,6 +93,28 @@ pub struct PaoMargin {
     pub level: u8,
 }
 
+/// `std_msgs/msg/MultiArrayDimension`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct MultiArrayDimension {
+    pub label: String,
+    pub size: u32,
+    pub stride: u32,
+}
+
+/// `std_msgs/msg/MultiArrayLayout`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct MultiArrayLayout {
+    pub dim: Vec<MultiArrayDimension>,
+    pub data_offset: u32,
+}
+
+/// `std_msgs/msg/Float64MultiArray`: `puma_node`'s current gearing on `/vehicle/gearing`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Float64MultiArray {
+    pub layout: MultiArrayLayout,
+    pub data: Vec<f64>,
+}
+
 /// `diagnostic_msgs/msg/KeyValue`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct KeyValue {
@@ -155,6 +177,9 @@ ros_type!(Accel, "geometry_msgs", "Accel");
 ros_type!(AccelStamped, "geometry_msgs", "AccelStamped");
 ros_type!(InceptorDeflection, "biopilot_msgs", "InceptorDeflection");
 ros_type!(PaoMargin, "biopilot_msgs", "PaoMargin");
+ros_type!(MultiArrayDimension, "std_msgs", "MultiArrayDimension");
+ros_type!(MultiArrayLayout, "std_msgs", "MultiArrayLayout");
+ros_type!(Float64MultiArray, "std_msgs", "Float64MultiArray");
 ros_type!(KeyValue, "diagnostic_msgs", "KeyValue");
 ros_type!(DiagnosticStatus, "diagnostic_msgs", "DiagnosticStatus");
 ros_type!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray");

@@ -17,7 +17,9 @@ use super::io::{input_task, OutputTask};
 use super::note;
 use super::params::{self, PumaParams, SPECS};
 use super::step_loop::{PumaLoop, PumaStats};
-use crate::node::messages::{AccelStamped, DiagnosticArray, InceptorDeflection, RosType};
+use crate::node::messages::{
+    AccelStamped, DiagnosticArray, Float64MultiArray, InceptorDeflection, RosType,
+};
 use crate::node::params::{Mode, Reliability};
 use crate::node::qos;
 use crate::node::ros_args::{self, resolve_topic, RosArgs};
@@ -27,6 +29,8 @@ use crate::vehicle::InflowModel;
 pub const DEFAULT_NAMESPACE: &str = "/biopilot";
 pub const DEFAULT_NODE_NAME: &str = "puma";
 const RING_CAPACITY: usize = 4096;
+/// Current gearing, std_msgs/msg/Float64MultiArray (remappable with -r).
+pub const GEARING_TOPIC: &str = "/vehicle/gearing";
 
 pub const USAGE: &str = "\
 puma_node: nonlinear SA330 Puma, /pilot/inceptors (biopilot_msgs/msg/InceptorDeflection) in,
@@ -50,6 +54,8 @@ pub struct Setup {
     pub input_topic: String,
     pub output_topic: String,
     pub diagnostics_topic: String,
+    /// `/vehicle/gearing` after namespace and remaps.
+    pub gearing_topic: String,
 }
 
 impl Setup {
@@ -92,12 +98,13 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
     if args.help {
         return Err("help".into());
     }
-    let core = VehicleCore::new(core_config(&params))?;
+    let core = VehicleCore::new(core_config(&params))?.with_gearing_ramp(params.gearing_ramp)?;
     let topic = |t: &str| resolve_topic(t, &namespace, &node_name, &args.remaps);
     Ok(Setup {
         input_topic: topic(&params.input_topic),
         output_topic: topic(&params.output_topic),
         diagnostics_topic: topic(&params.diagnostics_topic),
+        gearing_topic: topic(GEARING_TOPIC),
         args,
         namespace,
         node_name,
@@ -123,6 +130,17 @@ fn config_values(s: &Setup) -> Vec<(String, String)> {
         ("scas".into(), if p.scas { "on" } else { "off" }.into()),
         ("gearing".into(), format!("{:?}", p.gearing)),
         ("inflow".into(), inflow_name(p.inflow)),
+        (
+            "gearing_ramp".into(),
+            if p.gearing_ramp.is_active() {
+                format!(
+                    "{:?} 1/s from {} s, max {}",
+                    p.gearing_ramp.rate, p.gearing_ramp.start_s, p.gearing_ramp.max
+                )
+            } else {
+                "none".into()
+            },
+        ),
         ("step_s".into(), format!("{}", p.step_s())),
         (
             "trim_residual_m_s2".into(),
@@ -172,6 +190,10 @@ pub fn describe(s: &Setup) -> Vec<String> {
         s.diagnostics_topic,
         s.params.diagnostics_period_s
     ));
+    lines.push(format!(
+        "  current gearing on {} (every diagnostics period and on a change > 1e-3)",
+        s.gearing_topic
+    ));
     if s.params.mode == Mode::Lockstep {
         lines.push(format!(
             "  lockstep: publishing the initial trim state first (repeated every {} s until the \
@@ -212,6 +234,18 @@ fn param_values(p: &PumaParams) -> Vec<(&'static str, ParameterValue)> {
         ("gearing.cyclic_longitudinal", V::Double(p.gearing[1])),
         ("gearing.cyclic_lateral", V::Double(p.gearing[2])),
         ("gearing.pedals", V::Double(p.gearing[3])),
+        ("gearing_ramp.collective", V::Double(p.gearing_ramp.rate[0])),
+        (
+            "gearing_ramp.cyclic_longitudinal",
+            V::Double(p.gearing_ramp.rate[1]),
+        ),
+        (
+            "gearing_ramp.cyclic_lateral",
+            V::Double(p.gearing_ramp.rate[2]),
+        ),
+        ("gearing_ramp.pedals", V::Double(p.gearing_ramp.rate[3])),
+        ("gearing_ramp.start_s", V::Double(p.gearing_ramp.start_s)),
+        ("gearing_ramp.max", V::Double(p.gearing_ramp.max)),
         ("inflow", V::String(inflow.into())),
         ("inflow_tau_s", V::Double(tau)),
         ("excitation.type", V::String(e.kind.as_str().into())),
@@ -356,6 +390,16 @@ async fn run_async(s: Setup) -> Result<(), String> {
             &qos::diagnostics(),
         )
         .map_err(|e| dds_err("the diagnostics topic", e))?;
+    let gearing_topic = node
+        .create_topic(
+            &name(&s.gearing_topic)?,
+            MessageTypeName::new(Float64MultiArray::PACKAGE, Float64MultiArray::NAME),
+            &qos::diagnostics(),
+        )
+        .map_err(|e| dds_err("the gearing topic", e))?;
+    let gearing = node
+        .create_publisher::<Float64MultiArray>(&gearing_topic, Some(qos::diagnostics()))
+        .map_err(|e| dds_err("the gearing publisher", e))?;
     let sub = node
         .create_subscription::<InceptorDeflection>(&in_topic, Some(in_qos))
         .map_err(|e| dds_err("the input subscription", e))?;
@@ -398,6 +442,7 @@ async fn run_async(s: Setup) -> Result<(), String> {
         node: &node,
         accel: &accel,
         diagnostics: &diagnostics,
+        gearing: &gearing,
         ring: out_cons,
         wake,
         stats: stats.clone(),

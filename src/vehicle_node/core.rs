@@ -11,6 +11,7 @@ use crate::node::step::Reject;
 use crate::vehicle::{self, Inceptors, Model, Params, Rk4, Trim};
 
 use super::excitation::Excitation;
+use crate::closed_loop::gearing_ramp::GearingRamp;
 
 /// Inceptor fields of `InceptorDeflection` (no pedals: the pilot model has none).
 pub const INCEPTOR_INPUTS: [&str; 3] = ["collective", "cyclic_longitudinal", "cyclic_lateral"];
@@ -176,6 +177,11 @@ pub struct VehicleCore {
     decay_gain: f64,
     counters: Counters,
     health: Health,
+    /// The gearing is applied here, not in the model (whose gearing is 1), so that it can
+    /// ramp (`gearing_ramp.*`) and so that the excitation is not geared (`biopilot sim`'s
+    /// convention: u = G theta + excitation). `gearing` is the current value.
+    ramp: GearingRamp,
+    gearing: [f64; 4],
 }
 
 /// Seat specific force and angular acceleration of `model.out` in REP 103
@@ -209,14 +215,18 @@ impl VehicleCore {
                 cfg.dt
             ));
         }
-        let trim = vehicle::trim(cfg.speed_kt, &cfg.params)
+        // The model runs at its nominal gearing 1; the core applies cfg.params.gearing.
+        let mut unit = cfg.params.clone();
+        unit.gearing = [1.0; 4];
+        let trim = vehicle::trim(cfg.speed_kt, &unit)
             .map_err(|e| format!("trim at {} kt: {e}", cfg.speed_kt))?;
-        let mut model = Model::new(cfg.params.clone()).map_err(|e| e.to_string())?;
+        let mut model = Model::new(unit).map_err(|e| e.to_string())?;
         model.trim = trim.controls;
         let n = model.layout().len;
         let mut rk = Rk4::new(n);
         let x0 = settle_elastic(&mut model, &mut rk, &trim)?;
         let reference = Self::trim_reference(&mut model, &mut rk, &trim, &x0)?;
+        let cfg_gearing = cfg.params.gearing;
         let mut core = VehicleCore {
             timeout_steps: (cfg.input_timeout_s / cfg.dt).round().max(1.0) as u64,
             decay_factor: (-cfg.dt / cfg.input_decay_tau_s).exp(),
@@ -237,6 +247,8 @@ impl VehicleCore {
             decay_gain: 1.0,
             counters: Counters::default(),
             health: Health::Ok,
+            ramp: GearingRamp::default(),
+            gearing: cfg_gearing,
         };
         // Fill `model.out` for the initial output.
         core.evaluate(0.0, &Inceptors::default())
@@ -351,14 +363,31 @@ impl VehicleCore {
         Ok(())
     }
 
+    /// Adds a gearing ramp (from the configured gearing, on simulation time).
+    pub fn with_gearing_ramp(mut self, ramp: GearingRamp) -> Result<Self, String> {
+        ramp.validate(&self.cfg.params.gearing)
+            .map_err(|e| e.to_string())?;
+        self.ramp = ramp;
+        self.gearing = ramp.gearing(&self.cfg.params.gearing, self.time());
+        Ok(self)
+    }
+
+    /// The gearing the last step used (the configured one before the first step).
+    pub fn gearing(&self) -> [f64; 4] {
+        self.gearing
+    }
+
     /// The inceptor rotations this step uses: held pilot input (decayed after a
-    /// timeout in wall mode), pedals 0, plus the excitation at time `t`.
-    fn inceptors(&self, t: f64, gain: f64) -> Inceptors {
+    /// timeout in wall mode) times the gearing at time `t`, pedals 0, plus the
+    /// excitation at time `t` (not geared).
+    fn inceptors(&mut self, t: f64, gain: f64) -> Inceptors {
         let e = self.cfg.excitation.increments(t);
+        let g = self.ramp.gearing(&self.cfg.params.gearing, t);
+        self.gearing = g;
         Inceptors {
-            collective: self.held[0] * gain + e[0],
-            cyclic_longitudinal: self.held[1] * gain + e[1],
-            cyclic_lateral: self.held[2] * gain + e[2],
+            collective: g[0] * (self.held[0] * gain) + e[0],
+            cyclic_longitudinal: g[1] * (self.held[1] * gain) + e[1],
+            cyclic_lateral: g[2] * (self.held[2] * gain) + e[2],
             pedals: e[3],
         }
     }

@@ -201,12 +201,18 @@ impl PumaDiagnostics {
             .last_record
             .map(|r| format!("{:.3}", r.sim_time_s))
             .unwrap_or_else(|| "n/a".into());
+        // The current (possibly ramped) gearing, from the last step of the period.
+        let gearing_now = self
+            .last_record
+            .map(|r| format!("{:?}", r.gearing))
+            .unwrap_or_else(|| "n/a".into());
         let mut values = vec![kv("mode", self.mode.as_str().into())];
         values.extend(self.config.iter().map(|(k, v)| kv(k, v.clone())));
         values.extend([
             kv("vehicle", if now.stopped { "stopped" } else { "ok" }.into()),
             kv("steps", now.steps.to_string()),
             kv("sim_time_s", sim_t),
+            kv("gearing_now", gearing_now),
             kv("seat_accel_peak_m_s2", format!("{:.4}", self.peak_accel)),
             kv("step_time_us_p50", us(&w.step, 0.5)),
             kv("step_time_us_p99", us(&w.step, 0.99)),
@@ -299,6 +305,7 @@ mod tests {
             lateness_ns: 2000,
             input_age_s: 0.003,
             timed_out: false,
+            gearing: [1.0; 4],
         }
     }
 

@@ -16,7 +16,8 @@ use super::diagnostics::{PumaDiagnostics, Snapshot};
 use super::note;
 use super::step_loop::{AccelRecord, PumaStats};
 use crate::node::messages::{
-    Accel, AccelStamped, DiagnosticArray, Header, InceptorDeflection, Time, Vector3,
+    Accel, AccelStamped, DiagnosticArray, Float64MultiArray, Header, InceptorDeflection,
+    MultiArrayDimension, MultiArrayLayout, Time, Vector3,
 };
 use crate::node::params::Mode;
 use crate::node::step_loop::EventFd;
@@ -69,6 +70,8 @@ pub struct OutputTask<'a> {
     pub node: &'a Node,
     pub accel: &'a Publisher<AccelStamped>,
     pub diagnostics: &'a Publisher<DiagnosticArray>,
+    /// `/vehicle/gearing` (docs/puma_node.md).
+    pub gearing: &'a Publisher<Float64MultiArray>,
     pub ring: Consumer<AccelRecord>,
     pub wake: EventFd,
     pub stats: Arc<PumaStats>,
@@ -100,6 +103,32 @@ fn message(rec: &AccelRecord, stamp: Time, frame_id: &str) -> AccelStamped {
     }
 }
 
+/// Publish the gearing when some axis moved by more than this since the last message.
+pub const GEARING_CHANGE: f64 = 1e-3;
+
+/// Label of the one dimension of `/vehicle/gearing`: the order of `data`.
+pub const GEARING_LABEL: &str = "collective,cyclic_longitudinal,cyclic_lateral,pedals";
+
+/// The `/vehicle/gearing` message.
+pub fn gearing_message(g: [f64; 4]) -> Float64MultiArray {
+    Float64MultiArray {
+        layout: MultiArrayLayout {
+            dim: vec![MultiArrayDimension {
+                label: GEARING_LABEL.into(),
+                size: 4,
+                stride: 4,
+            }],
+            data_offset: 0,
+        },
+        data: g.to_vec(),
+    }
+}
+
+/// True when `g` is to be published after `last` (none yet, or moved > GEARING_CHANGE).
+pub fn gearing_changed(last: Option<[f64; 4]>, g: [f64; 4]) -> bool {
+    last.is_none_or(|l| l.iter().zip(g).any(|(a, b)| (a - b).abs() > GEARING_CHANGE))
+}
+
 impl OutputTask<'_> {
     /// Runs until `stop` changes; returns the diagnostics for the summary.
     pub async fn run(mut self, mut stop: watch::Receiver<bool>) -> (PumaDiagnostics, Snapshot) {
@@ -125,6 +154,8 @@ impl OutputTask<'_> {
         tick.tick().await;
         let mut publish_errors = 0u64;
         let mut stop_reported = false;
+        let mut gearing_sent: Option<[f64; 4]> = None;
+        let mut gearing_now: Option<[f64; 4]> = None;
         loop {
             tokio::select! {
                 guard = wake.readable() => {
@@ -143,6 +174,13 @@ impl OutputTask<'_> {
                             publish_errors += 1;
                         }
                         self.diag.record_publish(&rec, timing::monotonic_ns());
+                        gearing_now = Some(rec.gearing);
+                        if gearing_changed(gearing_sent, rec.gearing) {
+                            gearing_sent = Some(rec.gearing);
+                            if self.gearing.async_publish(gearing_message(rec.gearing)).await.is_err() {
+                                publish_errors += 1;
+                            }
+                        }
                     }
                     if !stop_reported && self.stats.stopped.load(Relaxed) {
                         stop_reported = true;
@@ -164,6 +202,12 @@ impl OutputTask<'_> {
                     let arr = self.diag.status(snap, why, stamp);
                     if self.diagnostics.async_publish(arr).await.is_err() {
                         publish_errors += 1;
+                    }
+                    if let Some(g) = gearing_now {
+                        gearing_sent = Some(g);
+                        if self.gearing.async_publish(gearing_message(g)).await.is_err() {
+                            publish_errors += 1;
+                        }
                     }
                 }
                 _ = stop.changed() => break,

@@ -13,6 +13,7 @@ use crate::node::ros_args::RosArgs;
 use crate::vehicle::{InflowModel, Params};
 
 use super::excitation::{Excitation, Kind, AXES};
+use crate::closed_loop::gearing_ramp::GearingRamp;
 
 /// Pitt-Peters is usable only below this speed (docs/puma.md: its L matrix
 /// becomes singular near mu = 0.15 and the explicit integration diverges).
@@ -28,6 +29,8 @@ pub struct PumaParams {
     pub scas: bool,
     /// collective, cyclic_longitudinal, cyclic_lateral, pedals.
     pub gearing: [f64; 4],
+    /// Linear ramp of the gearing on simulation time (`gearing_ramp.*`).
+    pub gearing_ramp: GearingRamp,
     pub inflow: InflowModel,
     pub excitation: Excitation,
     pub max_input: f64,
@@ -109,6 +112,36 @@ pub const SPECS: &[ParamSpec] = &[
     ),
     spec!("gearing.cyclic_lateral", V::Double(1.0), "gearing ratio G"),
     spec!("gearing.pedals", V::Double(1.0), "gearing ratio G"),
+    spec!(
+        "gearing_ramp.collective",
+        V::Double(0.0),
+        "gearing ramp rate, 1/s of simulation time (0 = none)"
+    ),
+    spec!(
+        "gearing_ramp.cyclic_longitudinal",
+        V::Double(0.0),
+        "gearing ramp rate, 1/s"
+    ),
+    spec!(
+        "gearing_ramp.cyclic_lateral",
+        V::Double(0.0),
+        "gearing ramp rate, 1/s"
+    ),
+    spec!(
+        "gearing_ramp.pedals",
+        V::Double(0.0),
+        "gearing ramp rate, 1/s"
+    ),
+    spec!(
+        "gearing_ramp.start_s",
+        V::Double(0.0),
+        "simulation time at which the ramp starts, s"
+    ),
+    spec!(
+        "gearing_ramp.max",
+        V::Double(10.0),
+        "cap of every ramped gearing"
+    ),
     spec!(
         "inflow",
         V::String("momentum".into()),
@@ -360,6 +393,17 @@ pub fn validate(v: &BTreeMap<String, ParameterValue>) -> Result<PumaParams, Para
             return Err(perr(name, format!("must be in 0..=10, got {g}")));
         }
     }
+    let mut gearing_ramp = GearingRamp {
+        start_s: number(v, "gearing_ramp.start_s")?,
+        max: number(v, "gearing_ramp.max")?,
+        ..GearingRamp::default()
+    };
+    for (k, axis) in AXES.iter().enumerate() {
+        gearing_ramp.rate[k] = number(v, &format!("gearing_ramp.{axis}"))?;
+    }
+    gearing_ramp
+        .validate(&gearing)
+        .map_err(|e| perr(&e.name, e.reason))?;
     let rt_priority = integer(v, "rt_priority")?;
     if !(0..=99).contains(&rt_priority) {
         return Err(perr(
@@ -383,6 +427,7 @@ pub fn validate(v: &BTreeMap<String, ParameterValue>) -> Result<PumaParams, Para
         speed_kt,
         scas: boolean(v, "scas")?,
         gearing,
+        gearing_ramp,
         inflow,
         excitation: excitation(v)?,
         max_input,
@@ -479,6 +524,10 @@ mod tests {
             ("qos.output.depth", V::Integer(0)),
             ("output_topic", V::String("bad topic".into())),
             ("lockstep.kick_period_s", V::Double(-0.1)),
+            ("gearing_ramp.collective", V::Double(-0.01)),
+            ("gearing_ramp.pedals", V::Double(f64::INFINITY)),
+            ("gearing_ramp.start_s", V::Double(-1.0)),
+            ("gearing_ramp.max", V::Double(20.0)),
         ];
         for (name, value) in cases {
             let e = with(&[(name, value.clone())]).unwrap_err();
@@ -493,6 +542,28 @@ mod tests {
         assert_eq!(e.name, "excitation.duration_s", "{e}");
         let e = with(&[("gearing.yaw", V::Double(1.0))]).unwrap_err();
         assert!(e.to_string().contains("unknown parameter"), "{e}");
+    }
+
+    #[test]
+    fn a_gearing_ramp_reaches_the_params_and_its_cap_is_checked() {
+        let p = with(&[
+            ("gearing.collective", V::Double(0.3)),
+            ("gearing_ramp.collective", V::Double(0.002)),
+            ("gearing_ramp.start_s", V::Double(5.0)),
+            ("gearing_ramp.max", V::Double(1.2)),
+        ])
+        .unwrap();
+        assert_eq!(p.gearing_ramp.rate, [0.002, 0.0, 0.0, 0.0]);
+        assert_eq!(p.gearing_ramp.start_s, 5.0);
+        assert_eq!(p.gearing_ramp.max, 1.2);
+        assert_eq!(with(&[]).unwrap().gearing_ramp, GearingRamp::default());
+        // A cap below the starting gearing of a ramped axis is refused under its name.
+        let e = with(&[
+            ("gearing_ramp.cyclic_lateral", V::Double(0.1)),
+            ("gearing_ramp.max", V::Double(0.5)),
+        ])
+        .unwrap_err();
+        assert_eq!(e.name, "gearing_ramp.max", "{e}");
     }
 
     #[test]

@@ -44,6 +44,8 @@ pub struct AccelRecord {
     pub lateness_ns: u64,
     pub input_age_s: f64,
     pub timed_out: bool,
+    /// Gearing the step used (collective, cyclic_longitudinal, cyclic_lateral, pedals).
+    pub gearing: [f64; 4],
 }
 
 /// Counters shared with the I/O side.
@@ -148,6 +150,7 @@ impl PumaLoop {
             lateness_ns: 0,
             input_age_s: f64::INFINITY,
             timed_out: false,
+            gearing: self.core.gearing(),
         }
     }
 
@@ -174,6 +177,7 @@ impl PumaLoop {
             lateness_ns: wake_ns.saturating_sub(deadline_ns),
             input_age_s: r.input_age_s,
             timed_out: r.timed_out,
+            gearing: self.core.gearing(),
         });
         true
     }
@@ -206,6 +210,7 @@ impl PumaLoop {
                 lateness_ns: 0,
                 input_age_s: 0.0,
                 timed_out: false,
+                gearing: self.core.gearing(),
             });
             steps += 1;
         }
