@@ -217,3 +217,12 @@ fn diagnostic_levels_match_msg_constants() {
         assert!(text.contains(&format!("byte {name}={v}")), "{name}");
     }
 }
+
+#[test]
+fn float64_multi_array_matches_msg() {
+    // puma_node's /vehicle/gearing message, as it sends it.
+    check(&biopilot::vehicle_node::io::gearing_message([
+        0.3, 1.0, 1.25, 0.0,
+    ]));
+    check(&Float64MultiArray::default());
+}

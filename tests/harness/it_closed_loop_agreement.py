@@ -17,9 +17,12 @@ pilot_node runs the modal kernel (z = T^-1 x); their rounding differs by ~1e-16 
 and the loop carries it along with the signal (tests/closed_loop_agreement.rs measures
 ~1e-12 in process).
 
-Two runs: the collective gearing at 0.7 x and at 1.6 x the critical gearing that
-`biopilot margin` reports for this pilot (cyclic gearings 1). Below it the doublet's
-response decays, above it both loops grow alike. Run inside netns-run."""
+Three runs: the collective gearing at 0.7 x and at 1.6 x the critical gearing that
+`biopilot margin` reports for this pilot (cyclic gearings 1): below it the doublet's
+response decays, above it both loops grow alike; and a collective gearing ramp
+(puma_node `gearing_ramp.*`, `biopilot sim --gearing-ramp`), which must also agree, with
+puma_node's current gearing on /vehicle/gearing (std_msgs/Float64MultiArray) and in its
+/diagnostics (`gearing_now`). Run inside netns-run."""
 import json
 import os
 import subprocess
@@ -68,13 +71,13 @@ def critical_collective():
     return ax["critical_gearing"], ax["critical_freq_hz"]
 
 
-def run_dds(accel_reader, inc_reader, g_coll, n):
+def run_dds(accel_reader, inc_reader, g_coll, n, puma_extra=None, side=None):
     pilot = NodeProcess(params=dict(LOOP, **{
         "model": PILOT, "limits.collective": TRAVEL[0],
         "limits.cyclic_longitudinal": TRAVEL[1], "limits.cyclic_lateral": TRAVEL[2]}))
     puma = NodeProcess(binary=os.environ.get("PUMA_NODE"), params=dict(LOOP, **{
         "gearing.collective": g_coll, "lockstep.kick_period_s": 0.2,
-        **{f"excitation.{k}": v for k, v in EXC.items()}}))
+        **{f"excitation.{k}": v for k, v in EXC.items()}, **(puma_extra or {})}))
     accels, incs = {}, {}
     try:
         deadline = time.monotonic() + 240
@@ -88,6 +91,8 @@ def run_dds(accel_reader, inc_reader, g_coll, n):
                 if isinstance(s, m.InceptorDeflection):
                     incs[to_ns(s.header.stamp.sec, s.header.stamp.nanosec)] = (
                         s.collective, s.cyclic_longitudinal, s.cyclic_lateral)
+            if side is not None:
+                side()
             time.sleep(0.01)
     finally:
         codes = (pilot.stop(), puma.stop())
@@ -96,14 +101,14 @@ def run_dds(accel_reader, inc_reader, g_coll, n):
     return accels, incs, codes
 
 
-def run_sim(g_coll, n):
+def run_sim(g_coll, n, extra=()):
     spec = ":".join(str(EXC[k]) for k in ("type", "channel", "amplitude", "start_s", "duration_s"))
     with tempfile.NamedTemporaryFile(suffix=".csv", delete=False) as f:
         path = f.name
     try:
         subprocess.run([BIOPILOT, "sim", "--scenario", "bounce", "--pilot", PILOT,
                         "--excitation", spec, "--gearing", "1", "--collective-gearing",
-                        repr(g_coll), "--duration", repr(n * DT), "-o", path],
+                        repr(g_coll), "--duration", repr(n * DT), "-o", path, *extra],
                        check=True, capture_output=True, text=True)
         rows = np.loadtxt(path, delimiter=",", skiprows=1)
     finally:
@@ -115,9 +120,10 @@ def envelope(y, c, t0, t1):
     return float(np.max(np.abs(y[int(t0 / DT):int(t1 / DT), c])))
 
 
-def compare(label, g_coll, n, accel_reader, inc_reader, failures):
+def compare(label, g_coll, n, accel_reader, inc_reader, failures, puma_extra=None,
+            sim_extra=(), side=None):
     print(f"{label}: collective gearing {g_coll}, {n} steps")
-    accels, incs, codes = run_dds(accel_reader, inc_reader, g_coll, n)
+    accels, incs, codes = run_dds(accel_reader, inc_reader, g_coll, n, puma_extra, side)
     stamps = sorted(accels)
     s0 = stamps[0] if stamps else 0
     dt_ns = int(round(DT * 1e9))
@@ -129,7 +135,7 @@ def compare(label, g_coll, n, accel_reader, inc_reader, failures):
         return None
     y_dds = np.array([accels[s] for s in want[:n]])
     th_dds = np.array([incs[s] for s in want[:n]])
-    y_sim, th_sim, t_sim = run_sim(g_coll, n)
+    y_sim, th_sim, t_sim = run_sim(g_coll, n, sim_extra)
     check(y_sim.shape == (n, 6) and np.allclose(t_sim, np.arange(n) * DT, rtol=0, atol=1e-9),
           f"{label}: biopilot sim gives {n} rows at t_k = k dt", failures)
     if y_sim.shape != (n, 6):
@@ -144,6 +150,46 @@ def compare(label, g_coll, n, accel_reader, inc_reader, failures):
           f"(<= {TOL:g}; peak |accel| {float(np.max(np.abs(y_sim))):.3f} m/s^2, "
           f"peak |collective| {float(np.max(np.abs(th_sim[:, 0]))):.2e} rad)", failures)
     return y_dds, y_sim
+
+
+# Collective gearing ramp: 0.2 -> 0.6 at 0.5 1/s from 0.5 s (reaches the cap at 1.3 s).
+RAMP = (0.2, 0.5, 0.5, 0.6)  # G0, rate 1/s, start s, max
+
+
+def ramp_run(dp, accel_reader, inc_reader, failures):
+    g0, rate, start, cap = RAMP
+    gear_reader = DataReader(dp, Topic(dp, "rt/vehicle/gearing", m.Float64MultiArray), qos=_qos(True, 1000))
+    diag_reader = DataReader(dp, Topic(dp, "rt/diagnostics", m.DiagnosticArray), qos=_qos(True, 100))
+    gears, diags = [], []
+
+    def side():
+        gears.extend(s for s in gear_reader.take(N=1000) if isinstance(s, m.Float64MultiArray))
+        diags.extend(s for s in diag_reader.take(N=100) if isinstance(s, m.DiagnosticArray))
+
+    puma_extra = {"gearing_ramp.collective": rate, "gearing_ramp.start_s": start,
+                  "gearing_ramp.max": cap, "diagnostics_period_s": 0.2}
+    compare("gearing ramp", g0, 2000, accel_reader, inc_reader, failures, puma_extra,
+            ("--gearing-ramp", f"{rate}:{start}:{cap}"), side)
+    side()
+    coll = [g.data[0] for g in gears]
+    check(len(gears) > 10 and all(len(g.data) == 4 and list(g.data[1:]) == [1.0, 1.0, 1.0] for g in gears)
+          and all(g.layout.dim[0].label == "collective,cyclic_longitudinal,cyclic_lateral,pedals"
+                  and g.layout.dim[0].size == 4 for g in gears),
+          f"/vehicle/gearing: {len(gears)} messages, data [collective, cyclic_longitudinal, "
+          f"cyclic_lateral, pedals], layout labelled", failures)
+    if not coll:
+        return
+    jumps = [b - a for a, b in zip(coll, coll[1:])]
+    # A change > 1e-3 triggers a message, so consecutive ones differ by at most 1e-3 plus
+    # one step's increment (rate dt), and never go down.
+    check(coll[0] == g0 and coll[-1] == cap and min(jumps) >= 0.0
+          and max(jumps) <= 1e-3 + rate * DT + 1e-12,
+          f"/vehicle/gearing follows the ramp {coll[0]} -> {coll[-1]}, steps between messages "
+          f"{min(jumps):.1e}..{max(jumps):.2e}", failures)
+    now = [kv.value for d in diags for st in d.status if st.name.startswith("puma_node")
+           for kv in st.values if kv.key == "gearing_now"]
+    check(len(now) > 0 and any(v.startswith("[0.6") for v in now),
+          f"/diagnostics gearing_now every period ({len(now)}: first {now[:1]}, last {now[-1:]})", failures)
 
 
 def main():
@@ -170,6 +216,10 @@ def main():
         check(gd > 2.0 and gs > 2.0 and abs(gd - gs) <= 1e-6 * gs,
               f"above critical: both grow alike (|accel_y| envelope x{gd:.4f} DDS, x{gs:.4f} sim, "
               f"1.0-2.5 s -> 3.5-5.0 s)", failures)
+    time.sleep(0.5)
+    accel_reader.take(N=20000)
+    inc_reader.take(N=20000)
+    ramp_run(dp, accel_reader, inc_reader, failures)
     print("PASS" if not failures else f"FAIL: {len(failures)} checks failed")
     return 0 if not failures else 1
 

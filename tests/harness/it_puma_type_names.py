@@ -15,7 +15,8 @@ from biopilot_harness.node_proc import NodeProcess  # noqa: E402
 
 it_type_names.EXPECT_PUB = {
     "rt/cockpit/accel": ("geometry_msgs::msg::dds_::AccelStamped_", "reliable"),
-    "rt/diagnostics": ("diagnostic_msgs::msg::dds_::DiagnosticArray_", "reliable")}
+    "rt/diagnostics": ("diagnostic_msgs::msg::dds_::DiagnosticArray_", "reliable"),
+    "rt/vehicle/gearing": ("std_msgs::msg::dds_::Float64MultiArray_", "reliable")}
 it_type_names.EXPECT_SUB = {
     "rt/pilot/inceptors": ("biopilot_msgs::msg::dds_::InceptorDeflection_", "best_effort")}
 it_type_names.NodeProcess = lambda: NodeProcess(binary=os.environ.get("PUMA_NODE"))

@@ -85,3 +85,22 @@ class PaoMargin(IdlStruct, typename=dds_name("biopilot_msgs", "PaoMargin")):
     phase_margin_deg: sequence[float64] = field(default_factory=list)
     confidence: sequence[float64] = field(default_factory=list)
     level: uint8 = 0
+
+
+@dataclass
+class MultiArrayDimension(IdlStruct, typename=dds_name("std_msgs", "MultiArrayDimension")):
+    label: str = ""
+    size: uint32 = 0
+    stride: uint32 = 0
+
+
+@dataclass
+class MultiArrayLayout(IdlStruct, typename=dds_name("std_msgs", "MultiArrayLayout")):
+    dim: sequence[MultiArrayDimension] = field(default_factory=list)
+    data_offset: uint32 = 0
+
+
+@dataclass
+class Float64MultiArray(IdlStruct, typename=dds_name("std_msgs", "Float64MultiArray")):
+    layout: MultiArrayLayout = field(default_factory=MultiArrayLayout)
+    data: sequence[float64] = field(default_factory=list)

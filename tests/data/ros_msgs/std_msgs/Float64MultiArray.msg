@@ -1,0 +1,2 @@
+MultiArrayLayout layout  # specification of data layout
+float64[] data           # array of data

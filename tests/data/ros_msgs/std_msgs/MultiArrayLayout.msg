@@ -1,0 +1,2 @@
+MultiArrayDimension[] dim  # array of dimension properties
+uint32 data_offset         # padding elements at front of data
