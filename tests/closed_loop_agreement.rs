@@ -8,7 +8,8 @@
 //! against the node's modal kernel (z = T^-1 x), which round differently (~1e-16 relative
 //! per step); the loop carries those differences along with the signal.
 use biopilot::closed_loop::{
-    default_pilot, ClosedLoop, GearingRamp, LoopSettings, Scenario, TrimmedVehicle, DEFAULT_TRAVEL,
+    default_pilot, ClosedLoop, GearingRamp, Hold, LoopSettings, Scenario, TrimmedVehicle,
+    DEFAULT_TRAVEL,
 };
 use biopilot::lti::StateSpace;
 use biopilot::node::discretize_model::at_step;
@@ -44,10 +45,22 @@ struct Run {
 }
 
 fn sim(pilot: &StateSpace, g: [f64; 4], ramp: GearingRamp, e: Excitation, n: usize) -> Run {
+    sim_hold(pilot, g, ramp, Hold::default(), e, n)
+}
+
+fn sim_hold(
+    pilot: &StateSpace,
+    g: [f64; 4],
+    ramp: GearingRamp,
+    hold: Hold,
+    e: Excitation,
+    n: usize,
+) -> Run {
     let st = LoopSettings {
         dt: DT,
         gearing: g,
         ramp,
+        hold,
         ..Default::default()
     };
     let mut cl = ClosedLoop::new(vehicle(), pilot, st).unwrap();
@@ -68,6 +81,17 @@ fn sim(pilot: &StateSpace, g: [f64; 4], ramp: GearingRamp, e: Excitation, n: usi
 
 /// The DDS pair's cores in lockstep (what pilot_node + puma_node do per round trip).
 fn nodes(pilot: &StateSpace, g: [f64; 4], ramp: GearingRamp, e: Excitation, n: usize) -> Run {
+    nodes_hold(pilot, g, ramp, Hold::default(), e, n)
+}
+
+fn nodes_hold(
+    pilot: &StateSpace,
+    g: [f64; 4],
+    ramp: GearingRamp,
+    hold: Hold,
+    e: Excitation,
+    n: usize,
+) -> Run {
     let params = Params {
         gearing: g,
         ..Default::default()
@@ -83,6 +107,8 @@ fn nodes(pilot: &StateSpace, g: [f64; 4], ramp: GearingRamp, e: Excitation, n: u
     })
     .unwrap()
     .with_gearing_ramp(ramp)
+    .unwrap()
+    .with_hold(hold)
     .unwrap();
     let mut pc = PilotCore::new(
         &at_step(pilot, DT).unwrap(),
@@ -200,4 +226,26 @@ fn a_gearing_ramp_is_the_same_in_sim_and_puma_core() {
     assert_eq!(s.gearing[n - 1][0], 0.4);
     let (ey, _) = rel_err(&s.y, &d.y, 1e-3);
     assert!(ey < 1e-9, "{ey:e}");
+}
+
+#[test]
+fn the_hover_hold_is_the_same_in_sim_and_puma_core() {
+    let p = default_pilot().model;
+    let g = [0.2, 0.0, 0.0, 0.0];
+    let hold = Hold {
+        enable: true,
+        ..Hold::default()
+    };
+    let n = 3000;
+    let s = sim_hold(&p, g, GearingRamp::default(), hold, doublet(), n);
+    let d = nodes_hold(&p, g, GearingRamp::default(), hold, doublet(), n);
+    let free = sim(&p, g, GearingRamp::default(), doublet(), n);
+    let (ey, _) = rel_err(&s.y, &d.y, 1e-3);
+    let (et, _) = rel_err(&s.theta, &d.theta, 1e-6);
+    // The hold acts (the runs with and without it differ) ...
+    let (dh, _) = rel_err(&s.y, &free.y, 1e-3);
+    eprintln!("hold: rel err accel {ey:.3e}, inceptors {et:.3e}; hold vs none {dh:.3e}");
+    assert!(dh > 1e-6, "{dh:e}");
+    // ... identically on both sides.
+    assert!(ey < 1e-9 && et < 1e-9, "{ey:e} {et:e}");
 }

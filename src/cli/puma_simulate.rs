@@ -85,6 +85,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     };
     let mut core = VehicleCore::new(core_config(&p))
         .and_then(|c| c.with_gearing_ramp(p.gearing_ramp))
+        .and_then(|c| c.with_hold(p.hold))
         .map_err(anyhow::Error::msg)?;
     let mut out = String::new();
     out.push_str("step,t,accel_x,accel_y,accel_z,ang_accel_x,ang_accel_y,ang_accel_z\n");

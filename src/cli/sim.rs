@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use biopilot::closed_loop::gearing_ramp::AXES;
-use biopilot::closed_loop::{self, GearingRamp, LoopSettings, Scenario, TrimmedVehicle};
+use biopilot::closed_loop::{self, GearingRamp, Hold, LoopSettings, Scenario, TrimmedVehicle};
 use biopilot::model_file::write_atomic;
 use biopilot::plot::panels_plot;
 use biopilot::vehicle::Params;
@@ -32,6 +32,13 @@ pub struct SimArgs {
     /// Axis (or comma-separated axes) the ramp applies to
     #[arg(long, default_value = "collective")]
     pub gearing_ramp_axis: String,
+    /// Low-bandwidth attitude and vertical-speed hold (a voluntary pilot keeping the hover;
+    /// `closed_loop::hold`, `puma_node` hold.*)
+    #[arg(long)]
+    pub hold: bool,
+    /// Hold gains PITCH,ROLL,VZ (rad/rad, rad/rad, rad per m/s); default the ASSUMED ones
+    #[arg(long, value_name = "PITCH,ROLL,VZ")]
+    pub hold_gains: Option<String>,
     #[command(flatten)]
     pub pilot: PilotArgs,
     /// Gearing of every pilot axis relative to nominal; several (comma-separated, or
@@ -150,6 +157,19 @@ pub fn run(a: &SimArgs) -> Result<()> {
     if let Some(e) = &a.excitation {
         sc = Scenario::Excitation(parse_excitation(e)?);
     }
+    let mut hold = Hold {
+        enable: a.hold,
+        ..Hold::default()
+    };
+    if let Some(g) = &a.hold_gains {
+        let v: Vec<f64> = g
+            .split(',')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| anyhow::anyhow!("--hold-gains {g}: expected PITCH,ROLL,VZ numbers"))?;
+        anyhow::ensure!(v.len() == 3, "--hold-gains {g}: expected 3 numbers");
+        (hold.pitch_gain, hold.roll_gain, hold.vz_gain) = (v[0], v[1], v[2]);
+    }
     let ramp = match &a.gearing_ramp {
         Some(r) => parse_ramp(r, &a.gearing_ramp_axis)?,
         None => GearingRamp::default(),
@@ -173,6 +193,7 @@ pub fn run(a: &SimArgs) -> Result<()> {
             dt: a.dt,
             gearing,
             ramp,
+            hold,
             ..Default::default()
         };
         runs.push(closed_loop::run(&tv, &pilot, st, &sc, a.duration, a.every)?);

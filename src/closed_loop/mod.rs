@@ -5,6 +5,7 @@
 //! cyclic pair). See docs/closed_loop.md.
 pub mod error;
 pub mod gearing_ramp;
+pub mod hold;
 pub mod linear;
 pub mod mimo;
 pub mod pilot;
@@ -13,6 +14,7 @@ pub mod sim;
 
 pub use error::{ClosedLoopError, Result};
 pub use gearing_ramp::GearingRamp;
+pub use hold::Hold;
 pub use linear::{
     axis_loop, axis_margin, closed_loop, track_mode, AxisMargin, Gearing, LocusPoint,
 };

@@ -30,6 +30,7 @@ use crate::vehicle::{Inceptors, Model, Params, Rk4, Trim};
 
 use super::error::{ClosedLoopError, Result};
 use super::gearing_ramp::GearingRamp;
+use super::hold::{self, Hold};
 use super::pilot::DiscretePilot;
 
 /// ASSUMED inceptor travel about the hover trim position, rad (symmetric). Collective: half
@@ -74,6 +75,8 @@ pub struct LoopSettings {
     pub travel: [f64; 4],
     /// Gearing ramp from `gearing` (default none).
     pub ramp: GearingRamp,
+    /// Low-bandwidth attitude and vertical-speed hold (default off).
+    pub hold: Hold,
 }
 
 impl Default for LoopSettings {
@@ -83,6 +86,7 @@ impl Default for LoopSettings {
             gearing: [1.0; 4],
             travel: DEFAULT_TRAVEL,
             ramp: GearingRamp::default(),
+            hold: Hold::default(),
         }
     }
 }
@@ -112,6 +116,9 @@ impl LoopSettings {
         self.ramp
             .validate(&self.gearing)
             .map_err(|e| ClosedLoopError::Input(e.to_string()))?;
+        self.hold
+            .validate()
+            .map_err(|(n, r)| ClosedLoopError::Input(format!("{n}: {r}")))?;
         Ok(())
     }
 }
@@ -231,6 +238,7 @@ pub struct ClosedLoop {
     baseline: [f64; 9],
     attitude0: [f64; 2],
     blades: Vec<usize>,
+    hold_ref: [f64; 3],
 }
 
 impl ClosedLoop {
@@ -260,6 +268,7 @@ impl ClosedLoop {
             baseline: vehicle.baseline,
             attitude0: vehicle.baseline_attitude,
             blades: (0..l.n_blades).map(|i| l.beta(i)).collect(),
+            hold_ref: hold::reference(&vehicle.trim.state),
             model,
             settings,
         })
@@ -289,14 +298,15 @@ impl ClosedLoop {
         let mut saturated = false;
         let mut u = [0.0; 4];
         let gearing = self.settings.ramp.gearing(&self.settings.gearing, t);
+        let h = self.settings.hold.command(&self.x, &self.hold_ref);
         for i in 0..4 {
             let lim = self.settings.travel[i];
             if theta[i].abs() > lim {
                 theta[i] = theta[i].clamp(-lim, lim);
                 saturated = true;
             }
-            // The order of `puma_node` (core): geared pilot plus excitation.
-            u[i] = gearing[i] * theta[i] + d[i];
+            // The order of `puma_node` (core): geared pilot, plus excitation, plus hold.
+            u[i] = gearing[i] * theta[i] + d[i] + h[i];
         }
         let rates = [self.x[P], self.x[P + 1], self.x[P + 2]];
         let attitude = [

@@ -98,7 +98,9 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
     if args.help {
         return Err("help".into());
     }
-    let core = VehicleCore::new(core_config(&params))?.with_gearing_ramp(params.gearing_ramp)?;
+    let core = VehicleCore::new(core_config(&params))?
+        .with_gearing_ramp(params.gearing_ramp)?
+        .with_hold(params.hold)?;
     let topic = |t: &str| resolve_topic(t, &namespace, &node_name, &args.remaps);
     Ok(Setup {
         input_topic: topic(&params.input_topic),
@@ -130,6 +132,17 @@ fn config_values(s: &Setup) -> Vec<(String, String)> {
         ("scas".into(), if p.scas { "on" } else { "off" }.into()),
         ("gearing".into(), format!("{:?}", p.gearing)),
         ("inflow".into(), inflow_name(p.inflow)),
+        (
+            "hold".into(),
+            if p.hold.enable {
+                format!(
+                    "on (pitch {}, roll {}, vz {})",
+                    p.hold.pitch_gain, p.hold.roll_gain, p.hold.vz_gain
+                )
+            } else {
+                "off".into()
+            },
+        ),
         (
             "gearing_ramp".into(),
             if p.gearing_ramp.is_active() {
@@ -246,6 +259,10 @@ fn param_values(p: &PumaParams) -> Vec<(&'static str, ParameterValue)> {
         ("gearing_ramp.pedals", V::Double(p.gearing_ramp.rate[3])),
         ("gearing_ramp.start_s", V::Double(p.gearing_ramp.start_s)),
         ("gearing_ramp.max", V::Double(p.gearing_ramp.max)),
+        ("hold.enable", V::Boolean(p.hold.enable)),
+        ("hold.pitch_gain", V::Double(p.hold.pitch_gain)),
+        ("hold.roll_gain", V::Double(p.hold.roll_gain)),
+        ("hold.vz_gain", V::Double(p.hold.vz_gain)),
         ("inflow", V::String(inflow.into())),
         ("inflow_tau_s", V::Double(tau)),
         ("excitation.type", V::String(e.kind.as_str().into())),

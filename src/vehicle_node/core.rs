@@ -12,6 +12,7 @@ use crate::vehicle::{self, Inceptors, Model, Params, Rk4, Trim};
 
 use super::excitation::Excitation;
 use crate::closed_loop::gearing_ramp::GearingRamp;
+use crate::closed_loop::hold::{self, Hold};
 
 /// Inceptor fields of `InceptorDeflection` (no pedals: the pilot model has none).
 pub const INCEPTOR_INPUTS: [&str; 3] = ["collective", "cyclic_longitudinal", "cyclic_lateral"];
@@ -182,6 +183,9 @@ pub struct VehicleCore {
     /// convention: u = G theta + excitation). `gearing` is the current value.
     ramp: GearingRamp,
     gearing: [f64; 4],
+    /// Optional voluntary-pilot hover hold (`hold.*`), about the start state.
+    hold: Hold,
+    hold_ref: [f64; 3],
 }
 
 /// Seat specific force and angular acceleration of `model.out` in REP 103
@@ -249,7 +253,10 @@ impl VehicleCore {
             health: Health::Ok,
             ramp: GearingRamp::default(),
             gearing: cfg_gearing,
+            hold: Hold::default(),
+            hold_ref: [0.0; 3],
         };
+        core.hold_ref = hold::reference(&core.x);
         // Fill `model.out` for the initial output.
         core.evaluate(0.0, &Inceptors::default())
             .map_err(|e| format!("initial state: {e}"))?;
@@ -372,6 +379,14 @@ impl VehicleCore {
         Ok(self)
     }
 
+    /// Adds the hover hold (`closed_loop::hold`), about the start state.
+    pub fn with_hold(mut self, h: Hold) -> Result<Self, String> {
+        h.validate()
+            .map_err(|(name, reason)| format!("parameter {name}: {reason}"))?;
+        self.hold = h;
+        Ok(self)
+    }
+
     /// The gearing the last step used (the configured one before the first step).
     pub fn gearing(&self) -> [f64; 4] {
         self.gearing
@@ -384,11 +399,12 @@ impl VehicleCore {
         let e = self.cfg.excitation.increments(t);
         let g = self.ramp.gearing(&self.cfg.params.gearing, t);
         self.gearing = g;
+        let h = self.hold.command(&self.x, &self.hold_ref);
         Inceptors {
-            collective: g[0] * (self.held[0] * gain) + e[0],
-            cyclic_longitudinal: g[1] * (self.held[1] * gain) + e[1],
-            cyclic_lateral: g[2] * (self.held[2] * gain) + e[2],
-            pedals: e[3],
+            collective: g[0] * (self.held[0] * gain) + e[0] + h[0],
+            cyclic_longitudinal: g[1] * (self.held[1] * gain) + e[1] + h[1],
+            cyclic_lateral: g[2] * (self.held[2] * gain) + e[2] + h[2],
+            pedals: e[3] + h[3],
         }
     }
 

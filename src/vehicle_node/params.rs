@@ -14,6 +14,7 @@ use crate::vehicle::{InflowModel, Params};
 
 use super::excitation::{Excitation, Kind, AXES};
 use crate::closed_loop::gearing_ramp::GearingRamp;
+use crate::closed_loop::hold::Hold;
 
 /// Pitt-Peters is usable only below this speed (docs/puma.md: its L matrix
 /// becomes singular near mu = 0.15 and the explicit integration diverges).
@@ -31,6 +32,8 @@ pub struct PumaParams {
     pub gearing: [f64; 4],
     /// Linear ramp of the gearing on simulation time (`gearing_ramp.*`).
     pub gearing_ramp: GearingRamp,
+    /// Voluntary-pilot hover hold (`hold.*`).
+    pub hold: Hold,
     pub inflow: InflowModel,
     pub excitation: Excitation,
     pub max_input: f64,
@@ -141,6 +144,26 @@ pub const SPECS: &[ParamSpec] = &[
         "gearing_ramp.max",
         V::Double(10.0),
         "cap of every ramped gearing"
+    ),
+    spec!(
+        "hold.enable",
+        V::Boolean(false),
+        "low-bandwidth attitude and vertical-speed hold (a voluntary pilot keeping the hover)"
+    ),
+    spec!(
+        "hold.pitch_gain",
+        V::Double(0.074),
+        "rad of longitudinal cyclic per rad of pitch error (ASSUMED, ~0.1 Hz)"
+    ),
+    spec!(
+        "hold.roll_gain",
+        V::Double(0.048),
+        "rad of lateral cyclic per rad of roll error (ASSUMED, ~0.1 Hz)"
+    ),
+    spec!(
+        "hold.vz_gain",
+        V::Double(0.006),
+        "rad of collective per m/s of vertical speed (ASSUMED, ~0.05 Hz)"
     ),
     spec!(
         "inflow",
@@ -404,6 +427,14 @@ pub fn validate(v: &BTreeMap<String, ParameterValue>) -> Result<PumaParams, Para
     gearing_ramp
         .validate(&gearing)
         .map_err(|e| perr(&e.name, e.reason))?;
+    let hold = Hold {
+        enable: boolean(v, "hold.enable")?,
+        pitch_gain: number(v, "hold.pitch_gain")?,
+        roll_gain: number(v, "hold.roll_gain")?,
+        vz_gain: number(v, "hold.vz_gain")?,
+    };
+    hold.validate()
+        .map_err(|(name, reason)| perr(&name, reason))?;
     let rt_priority = integer(v, "rt_priority")?;
     if !(0..=99).contains(&rt_priority) {
         return Err(perr(
@@ -428,6 +459,7 @@ pub fn validate(v: &BTreeMap<String, ParameterValue>) -> Result<PumaParams, Para
         scas: boolean(v, "scas")?,
         gearing,
         gearing_ramp,
+        hold,
         inflow,
         excitation: excitation(v)?,
         max_input,
@@ -528,6 +560,9 @@ mod tests {
             ("gearing_ramp.pedals", V::Double(f64::INFINITY)),
             ("gearing_ramp.start_s", V::Double(-1.0)),
             ("gearing_ramp.max", V::Double(20.0)),
+            ("hold.enable", V::String("yes".into())),
+            ("hold.vz_gain", V::Double(-0.1)),
+            ("hold.pitch_gain", V::Double(2.0)),
         ];
         for (name, value) in cases {
             let e = with(&[(name, value.clone())]).unwrap_err();
@@ -557,6 +592,7 @@ mod tests {
         assert_eq!(p.gearing_ramp.start_s, 5.0);
         assert_eq!(p.gearing_ramp.max, 1.2);
         assert_eq!(with(&[]).unwrap().gearing_ramp, GearingRamp::default());
+        assert_eq!(with(&[]).unwrap().hold, Hold::default());
         // A cap below the starting gearing of a ramped axis is refused under its name.
         let e = with(&[
             ("gearing_ramp.cyclic_lateral", V::Double(0.1)),

@@ -20,7 +20,8 @@ and the loop carries it along with the signal (tests/closed_loop_agreement.rs me
 Three runs: the collective gearing at 0.7 x and at 1.6 x the critical gearing that
 `biopilot margin` reports for this pilot (cyclic gearings 1): below it the doublet's
 response decays, above it both loops grow alike; and a collective gearing ramp
-(puma_node `gearing_ramp.*`, `biopilot sim --gearing-ramp`), which must also agree, with
+(puma_node `gearing_ramp.*`, `biopilot sim --gearing-ramp`) with the hover hold on
+(`hold.enable`, `--hold`), which must also agree, with
 puma_node's current gearing on /vehicle/gearing (std_msgs/Float64MultiArray) and in its
 /diagnostics (`gearing_now`). Run inside netns-run."""
 import json
@@ -167,9 +168,9 @@ def ramp_run(dp, accel_reader, inc_reader, failures):
         diags.extend(s for s in diag_reader.take(N=100) if isinstance(s, m.DiagnosticArray))
 
     puma_extra = {"gearing_ramp.collective": rate, "gearing_ramp.start_s": start,
-                  "gearing_ramp.max": cap, "diagnostics_period_s": 0.2}
-    compare("gearing ramp", g0, 2000, accel_reader, inc_reader, failures, puma_extra,
-            ("--gearing-ramp", f"{rate}:{start}:{cap}"), side)
+                  "gearing_ramp.max": cap, "diagnostics_period_s": 0.2, "hold.enable": "true"}
+    compare("gearing ramp + hover hold", g0, 2000, accel_reader, inc_reader, failures, puma_extra,
+            ("--gearing-ramp", f"{rate}:{start}:{cap}", "--hold"), side)
     side()
     coll = [g.data[0] for g in gears]
     check(len(gears) > 10 and all(len(g.data) == 4 and list(g.data[1:]) == [1.0, 1.0, 1.0] for g in gears)

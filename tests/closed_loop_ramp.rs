@@ -1,0 +1,198 @@
+//! The gearing-ramp experiment in process (what the DDS ramp test will do): the collective
+//! gearing is ramped slowly upward through its critical value with the hover hold on; the
+//! loop stays bounded below the critical gearing and grows after it passes, at a time
+//! consistent with the critical gearing of the linear analysis (`axis_margin`, computed
+//! here from the library, not hard-coded). Also: without the hold the hover does not
+//! survive long, with it it does (docs/closed_loop.md, "Long runs").
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+use biopilot::closed_loop::{
+    self, axis_margin, default_pilot, default_vehicle, GearingRamp, Hold, LoopSettings, Scenario,
+    TimeHistory, TrimmedVehicle,
+};
+use biopilot::vehicle::Params;
+
+/// Record every `EVERY` steps of 1 ms.
+const EVERY: usize = 10;
+const DT: f64 = 1e-3 * EVERY as f64;
+
+fn vehicle() -> &'static TrimmedVehicle {
+    static V: OnceLock<TrimmedVehicle> = OnceLock::new();
+    V.get_or_init(|| TrimmedVehicle::new(Params::default(), 0.0).unwrap())
+}
+
+/// No forced input: the loop is seeded by the rotor's N/rev vibration and the trim drift.
+fn quiet() -> Scenario {
+    Scenario::Bounce {
+        amplitude: 0.0,
+        start: 0.0,
+        width: 0.1,
+    }
+}
+
+fn run(g0: f64, ramp: GearingRamp, hold: bool, duration: f64) -> TimeHistory {
+    let st = LoopSettings {
+        gearing: [g0, 0.0, 0.0, 0.0],
+        ramp,
+        hold: Hold {
+            enable: hold,
+            ..Hold::default()
+        },
+        ..Default::default()
+    };
+    closed_loop::run(
+        vehicle(),
+        &default_pilot().model,
+        st,
+        &quiet(),
+        duration,
+        EVERY,
+    )
+    .unwrap()
+}
+
+/// Amplitude of accel_y in 0.75-1.5 Hz (the band of the collective coupling, 1.04 Hz here)
+/// over consecutive windows of `w` s: Hann-windowed DFT at the bins k / w, root of the sum of
+/// squares. Returns (window centre, amplitude).
+fn band_amplitude(h: &TimeHistory, w: f64) -> Vec<(f64, f64)> {
+    let n = (w / DT).round() as usize;
+    let y: Vec<f64> = h.samples.iter().map(|s| s.y[1]).collect();
+    let mut out = vec![];
+    for c in y.chunks_exact(n) {
+        let mean = c.iter().sum::<f64>() / n as f64;
+        let mut e = 0.0;
+        for k in ((0.75 * w).ceil() as usize)..=((1.5 * w).floor() as usize) {
+            let (mut re, mut im) = (0.0, 0.0);
+            for (j, v) in c.iter().enumerate() {
+                let hann = 0.5 - 0.5 * (2.0 * PI * j as f64 / n as f64).cos();
+                let a = 2.0 * PI * k as f64 * j as f64 / n as f64;
+                re += (v - mean) * hann * a.cos();
+                im -= (v - mean) * hann * a.sin();
+            }
+            e += re * re + im * im;
+        }
+        let t = h.samples[out.len() * n].t + 0.5 * w;
+        out.push((t, e.sqrt() / n as f64));
+    }
+    out
+}
+
+#[test]
+fn ramped_collective_gearing_stays_bounded_below_critical_and_grows_after() {
+    // Critical collective gearing with the cyclic gearings 0 (as in the run), loop at a time.
+    let v = default_vehicle().unwrap().model;
+    let p = default_pilot().model;
+    let m = axis_margin(&v, &p, &[1.0, 0.0, 0.0, 0.0], "collective", (1.0, 20.0)).unwrap();
+    let (g_star, f_star) = (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap());
+    let (g0, rate, start) = (0.2, 0.005, 5.0);
+    let ramp = GearingRamp {
+        rate: [rate, 0.0, 0.0, 0.0],
+        start_s: start,
+        max: 1.0,
+    };
+    let t_of = |g: f64| ramp.time_to_reach(&[g0, 0.0, 0.0, 0.0], 0, g).unwrap();
+    let t_star = t_of(g_star);
+    let h = run(g0, ramp, true, t_star + 36.0);
+    assert!(h.stopped.is_none(), "{:?}", h.stopped);
+    let a = band_amplitude(&h, 4.0);
+    let line: Vec<String> = a.iter().map(|(t, v)| format!("{t:.0}:{v:.2e}")).collect();
+    eprintln!(
+        "G* {g_star:.4} at {f_star:.3} Hz, reached at t = {t_star:.1} s; accel_y 0.75-1.5 Hz: {}",
+        line.join(" ")
+    );
+    // Below 0.9 G* (after the first windows of the start transient) the loop is bounded:
+    // the amplitude does not grow from window to window.
+    let below: Vec<f64> = a
+        .iter()
+        .filter(|(t, _)| *t > 8.0 && *t + 2.0 <= t_of(0.9 * g_star))
+        .map(|x| x.1)
+        .collect();
+    assert!(below.len() >= 3, "{below:?}");
+    assert!(below.windows(2).all(|w| w[1] <= 1.05 * w[0]), "{below:?}");
+    // The amplitude turns from decay to growth where the gearing passes G* (4 s windows:
+    // within 6 s, i.e. 0.03 of gearing), then grows by orders of magnitude.
+    let (k_min, &(t_min, floor)) = a
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1 .1.total_cmp(&y.1 .1))
+        .unwrap();
+    let top = a.iter().map(|x| x.1).fold(0.0, f64::max);
+    eprintln!(
+        "minimum {floor:.2e} at t = {t_min:.0} s (G = {:.3}), peak {top:.2e}",
+        g0 + rate * (t_min - start)
+    );
+    assert!(
+        (t_min - t_star).abs() <= 6.0,
+        "turn at {t_min} s, G* at {t_star} s"
+    );
+    assert!(a[k_min..].windows(2).all(|w| w[1].1 >= w[0].1));
+    assert!(
+        top > 100.0 * floor,
+        "grows after the crossing: {floor} -> {top}"
+    );
+    // Attitude held while bounded (the hold keeps the hover).
+    let tilt = h
+        .samples
+        .iter()
+        .filter(|s| s.t < t_star)
+        .map(|s| s.roll.abs().max(s.pitch.abs()))
+        .fold(0.0, f64::max);
+    assert!(tilt < 0.02, "attitude {tilt} rad");
+    // Crossing time: with G(t) linear, a growing mode has ln A = c + s (t - t0)^2 / 2, so the
+    // local growth rate d ln A / dt is linear in t and vanishes at t0, where G(t0) is the
+    // critical gearing of the nonlinear loop. Fit it on the windows of clear exponential
+    // growth (amplitude above 3x the minimum, the seed level, and below 30 % of the peak).
+    let pts: Vec<(f64, f64)> = a[k_min..]
+        .windows(2)
+        .filter(|w| w[0].1 > 3.0 * floor && w[1].1 < 0.3 * top)
+        .map(|w| {
+            (
+                0.5 * (w[0].0 + w[1].0),
+                (w[1].1 / w[0].1).ln() / (w[1].0 - w[0].0),
+            )
+        })
+        .collect();
+    assert!(pts.len() >= 3, "{pts:?}");
+    let n = pts.len() as f64;
+    let (mt, ms) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let slope = pts.iter().map(|p| (p.0 - mt) * (p.1 - ms)).sum::<f64>()
+        / pts.iter().map(|p| (p.0 - mt).powi(2)).sum::<f64>();
+    let t0 = mt - ms / slope;
+    let g_cross = g0 + rate * (t0 - start);
+    eprintln!(
+        "growth rate fit on {} windows: d(sigma)/dt {slope:.4} 1/s^2 ({:.2} 1/s per unit gearing), \
+         zero at t = {t0:.1} s: G = {g_cross:.4} ({:+.1} % of G*)",
+        pts.len(),
+        slope / rate,
+        100.0 * (g_cross / g_star - 1.0)
+    );
+    assert!(slope > 0.0);
+    assert!(
+        (g_cross / g_star - 1.0).abs() < 0.15,
+        "crossing at G = {g_cross}, G* = {g_star}"
+    );
+}
+
+#[test]
+fn the_hold_keeps_the_hover_for_minutes_where_the_free_loop_drifts_away() {
+    // Collective gearing 0.3 (below G* ~ 0.32 with the cyclics open), cyclic gearings 0.
+    let tilt = |h: &TimeHistory, t1: f64| {
+        h.samples
+            .iter()
+            .filter(|s| s.t < t1)
+            .map(|s| s.roll.abs().max(s.pitch.abs()))
+            .fold(0.0, f64::max)
+    };
+    let free = run(0.3, GearingRamp::default(), false, 120.0);
+    let held = run(0.3, GearingRamp::default(), true, 240.0);
+    let (f30, f120, h240) = (tilt(&free, 30.0), tilt(&free, 120.0), tilt(&held, 240.0));
+    eprintln!("max |roll|,|pitch|: free {f30:.4} rad by 30 s, {f120:.3} by 120 s; held {h240:.5} over 240 s");
+    // The hover oscillation grows without the hold (unstable, 0.057 Hz) ...
+    assert!(f120 > 0.2 && f120 > 10.0 * f30, "{f30} {f120}");
+    // ... and stays within a fraction of a degree with it.
+    assert!(held.stopped.is_none() && h240 < 0.005, "{h240}");
+}
