@@ -228,3 +228,58 @@ fn sim_collective_gearing_holds_the_collective_axis() {
         "{err}"
     );
 }
+
+#[test]
+fn sim_excitation_ramp_and_hold_options_work_and_bad_values_are_named() {
+    let (code, out, err) = run(&[
+        "sim",
+        "--scenario",
+        "bounce",
+        "--excitation",
+        "doublet:collective:0.01:0.2:0.4",
+        "--collective-gearing",
+        "0.2",
+        "--gearing-ramp",
+        "0.5:0.1:0.6",
+        "--hold",
+        "--duration",
+        "0.5",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["scenario"], "excitation");
+    let g: Vec<f64> = serde_json::from_value(v["runs"][0]["final_gearing"].clone()).unwrap();
+    // Last step at t = 0.499 s: 0.2 + 0.5 (0.499 - 0.1), below the cap.
+    assert!((g[0] - (0.2 + 0.5 * (0.499 - 0.1))).abs() < 1e-12, "{g:?}");
+    assert_eq!(g[1..], [1.0, 1.0, 1.0]);
+    for (args, want) in [
+        (vec!["--excitation", "bogus"], "--excitation"),
+        (
+            vec!["--excitation", "chirp:collective:0.01:0:1"],
+            "--excitation type",
+        ),
+        (
+            vec!["--excitation", "step:throttle:0.01:0:1"],
+            "--excitation channel",
+        ),
+        (vec!["--excitation", "step:collective:1:0:1"], "amplitude"),
+        (vec!["--gearing-ramp=-1"], "gearing_ramp.collective"),
+        (vec!["--gearing-ramp", "0.1:0:0.5"], "gearing_ramp.max"),
+        (
+            vec!["--gearing-ramp", "0.1", "--gearing-ramp-axis", "yaw"],
+            "--gearing-ramp-axis",
+        ),
+        (vec!["--hold-gains", "1,2"], "--hold-gains"),
+        (vec!["--hold", "--hold-gains", "5,0,0"], "hold.pitch_gain"),
+    ] {
+        let mut a = vec!["sim", "--scenario", "bounce", "--duration", "0.01"];
+        a.extend(args.iter().copied());
+        let (code, _, err) = run(&a);
+        assert_eq!(code, Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(want) && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+}

@@ -226,6 +226,7 @@ pub fn run(a: &SimArgs) -> Result<()> {
                     "max_abs_theta_collective": max(&|s| s.theta[0]),
                     "max_abs_theta_cyclic_lateral": max(&|s| s.theta[2]),
                     "saturated": r.samples.iter().any(|s| s.saturated),
+                    "final_gearing": r.samples.last().map(|s| s.gearing),
                 })
             })
             .collect();
