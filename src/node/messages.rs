@@ -181,6 +181,8 @@ ros_type!(Accel, "geometry_msgs", "Accel");
 ros_type!(AccelStamped, "geometry_msgs", "AccelStamped");
 ros_type!(InceptorDeflection, "biopilot_msgs", "InceptorDeflection");
 ros_type!(PaoMargin, "biopilot_msgs", "PaoMargin");
+ros_type!(MultiArrayDimension, "std_msgs", "MultiArrayDimension");
+ros_type!(MultiArrayLayout, "std_msgs", "MultiArrayLayout");
 ros_type!(Float64MultiArray, "std_msgs", "Float64MultiArray");
 ros_type!(KeyValue, "diagnostic_msgs", "KeyValue");
 ros_type!(DiagnosticStatus, "diagnostic_msgs", "DiagnosticStatus");

@@ -11,6 +11,8 @@ use crate::node::input_hold::{HoldCounters, InputHold, Reject, Stamped};
 use crate::vehicle::{self, Inceptors, Model, Params, Rk4, Trim};
 
 use super::excitation::Excitation;
+use crate::closed_loop::gearing_ramp::GearingRamp;
+use crate::closed_loop::hold::{self, Hold};
 
 /// Inceptor fields of `InceptorDeflection` (no pedals: the pilot model has none).
 pub const INCEPTOR_INPUTS: [&str; 3] = ["collective", "cyclic_longitudinal", "cyclic_lateral"];
@@ -145,8 +147,16 @@ pub struct VehicleCore {
     /// Trim value of the six published channels (REP 103), subtracted.
     reference: [f64; 6],
     steps: u64,
-    hold: InputHold<3>,
+    input: InputHold<3>,
     health: Health,
+    /// The gearing is applied here, not in the model (whose gearing is 1), so that it can
+    /// ramp (`gearing_ramp.*`) and so that the excitation is not geared (`biopilot sim`'s
+    /// convention: u = G theta + excitation). `gearing` is the current value.
+    ramp: GearingRamp,
+    gearing: [f64; 4],
+    /// Optional voluntary-pilot hover hold (`hold.*`), about the start state.
+    hold: Hold,
+    hold_ref: [f64; 3],
 }
 
 /// Seat specific force and angular acceleration of `model.out` in REP 103
@@ -168,7 +178,7 @@ impl VehicleCore {
             }
         };
         positive("dt", cfg.dt)?;
-        let hold = InputHold::new(
+        let input = InputHold::new(
             cfg.max_input,
             cfg.dt,
             cfg.input_timeout_s,
@@ -183,14 +193,18 @@ impl VehicleCore {
                 cfg.dt
             ));
         }
-        let trim = vehicle::trim(cfg.speed_kt, &cfg.params)
+        // The model runs at its nominal gearing 1; the core applies cfg.params.gearing.
+        let mut unit = cfg.params.clone();
+        unit.gearing = [1.0; 4];
+        let trim = vehicle::trim(cfg.speed_kt, &unit)
             .map_err(|e| format!("trim at {} kt: {e}", cfg.speed_kt))?;
-        let mut model = Model::new(cfg.params.clone()).map_err(|e| e.to_string())?;
+        let mut model = Model::new(unit).map_err(|e| e.to_string())?;
         model.trim = trim.controls;
         let n = model.layout().len;
         let mut rk = Rk4::new(n);
         let x0 = settle_elastic(&mut model, &mut rk, &trim)?;
         let reference = Self::trim_reference(&mut model, &mut rk, &trim, &x0)?;
+        let cfg_gearing = cfg.params.gearing;
         let mut core = VehicleCore {
             x: x0,
             dx: vec![0.0; n],
@@ -200,9 +214,14 @@ impl VehicleCore {
             rk,
             reference,
             steps: 0,
-            hold,
+            input,
             health: Health::Ok,
+            ramp: GearingRamp::default(),
+            gearing: cfg_gearing,
+            hold: Hold::default(),
+            hold_ref: [0.0; 3],
         };
+        core.hold_ref = hold::reference(&core.x);
         // Fill `model.out` for the initial output.
         core.evaluate(0.0, &Inceptors::default())
             .map_err(|e| format!("initial state: {e}"))?;
@@ -252,7 +271,7 @@ impl VehicleCore {
         self.steps as f64 * self.cfg.dt
     }
     pub fn counters(&self) -> &Counters {
-        self.hold.counters()
+        self.input.counters()
     }
     pub fn health(&self) -> &Health {
         &self.health
@@ -275,18 +294,44 @@ impl VehicleCore {
 
     /// Validates a sample; a valid one replaces the held input.
     pub fn accept(&mut self, s: &InceptorSample) -> Result<(), Reject> {
-        self.hold.accept(s)
+        self.input.accept(s)
+    }
+
+    /// Adds a gearing ramp (from the configured gearing, on simulation time).
+    pub fn with_gearing_ramp(mut self, ramp: GearingRamp) -> Result<Self, String> {
+        ramp.validate(&self.cfg.params.gearing)
+            .map_err(|e| e.to_string())?;
+        self.ramp = ramp;
+        self.gearing = ramp.gearing(&self.cfg.params.gearing, self.time());
+        Ok(self)
+    }
+
+    /// Adds the hover hold (`closed_loop::hold`), about the start state.
+    pub fn with_hold(mut self, h: Hold) -> Result<Self, String> {
+        h.validate()
+            .map_err(|(name, reason)| format!("parameter {name}: {reason}"))?;
+        self.hold = h;
+        Ok(self)
+    }
+
+    /// The gearing the last step used (the configured one before the first step).
+    pub fn gearing(&self) -> [f64; 4] {
+        self.gearing
     }
 
     /// The inceptor rotations this step uses: held pilot input (decayed after a
-    /// timeout in wall mode), pedals 0, plus the excitation at time `t`.
-    fn inceptors(&self, t: f64, held: &[f64; 3]) -> Inceptors {
+    /// timeout in wall mode) times the gearing at time `t`, pedals 0, plus the
+    /// excitation at time `t` (not geared).
+    fn inceptors(&mut self, t: f64, held: &[f64; 3]) -> Inceptors {
         let e = self.cfg.excitation.increments(t);
+        let g = self.ramp.gearing(&self.cfg.params.gearing, t);
+        self.gearing = g;
+        let h = self.hold.command(&self.x, &self.hold_ref);
         Inceptors {
-            collective: held[0] + e[0],
-            cyclic_longitudinal: held[1] + e[1],
-            cyclic_lateral: held[2] + e[2],
-            pedals: e[3],
+            collective: g[0] * held[0] + e[0] + h[0],
+            cyclic_longitudinal: g[1] * held[1] + e[1] + h[1],
+            cyclic_lateral: g[2] * held[2] + e[2] + h[2],
+            pedals: e[3] + h[3],
         }
     }
 
@@ -335,7 +380,7 @@ impl VehicleCore {
         let dt = self.cfg.dt;
         // Taken before the step can fail, as before the refactor: a stopped core is never
         // stepped again, so the hold's bookkeeping of that last step does not matter.
-        let held = self.hold.take(decay);
+        let held = self.input.take(decay);
         let u = self.inceptors(t0, &held.values);
         if let Err(e) = self.rk.step(&mut self.model, t0, dt, &mut self.x, &u) {
             self.stop(t0 + dt, format!("vehicle diverged: {e}"));

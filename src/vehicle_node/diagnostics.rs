@@ -115,12 +115,18 @@ impl PumaDiagnostics {
             .last_record
             .map(|r| format!("{:.3}", r.sim_time_s))
             .unwrap_or_else(|| "n/a".into());
+        // The current (possibly ramped) gearing, from the last step of the period.
+        let gearing_now = self
+            .last_record
+            .map(|r| format!("{:?}", r.gearing))
+            .unwrap_or_else(|| "n/a".into());
         let mut values = vec![kv("mode", self.mode.as_str().into())];
         values.extend(self.config.iter().map(|(k, v)| kv(k, v.clone())));
         values.extend([
             kv("vehicle", if now.stopped { "stopped" } else { "ok" }.into()),
             kv("steps", now.counts.steps.to_string()),
             kv("sim_time_s", sim_t),
+            kv("gearing_now", gearing_now),
             kv("seat_accel_peak_m_s2", format!("{:.4}", self.peak_accel)),
             kv("input_age_s", age),
         ]);
@@ -179,6 +185,7 @@ mod tests {
             },
             input_age_s: 0.003,
             timed_out: false,
+            gearing: [1.0; 4],
         }
     }
 

@@ -42,6 +42,8 @@ pub struct AccelRecord {
     pub timing: StepTiming,
     pub input_age_s: f64,
     pub timed_out: bool,
+    /// Gearing the step used (collective, cyclic_longitudinal, cyclic_lateral, pedals).
+    pub gearing: [f64; 4],
 }
 
 /// Counters shared with the I/O side: the loop's (`loop_telemetry`) and the vehicle's health.
@@ -128,6 +130,7 @@ impl PumaLoop {
             },
             input_age_s: f64::INFINITY,
             timed_out: false,
+            gearing: self.core.gearing(),
         }
     }
 
@@ -156,6 +159,7 @@ impl PumaLoop {
             },
             input_age_s: r.input_age_s,
             timed_out: r.timed_out,
+            gearing: self.core.gearing(),
         });
         true
     }
@@ -190,6 +194,7 @@ impl PumaLoop {
                 },
                 input_age_s: 0.0,
                 timed_out: false,
+                gearing: self.core.gearing(),
             });
             steps += 1;
         }
