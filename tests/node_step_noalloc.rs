@@ -69,7 +69,7 @@ fn sample(k: i64) -> Sample {
 
 fn exercise(mut core: PilotCore, label: &str) {
     // With the online PAO margin on: the dither in the step, the tap push per step.
-    core.set_dither(Dither::new([0.002, 0.001, 0.003], 8).unwrap());
+    core.set_dither(Dither::multisine([0.002, 0.001, 0.003], 4096, 1e-3, (1.0, 20.0)).unwrap());
     let (tap_w, mut tap_r) = tap(1024);
     let (mut in_p, in_c) = rtrb::RingBuffer::new(64);
     let (out_p, mut out_c) = rtrb::RingBuffer::new(64);
@@ -108,7 +108,9 @@ fn exercise(mut core: PilotCore, label: &str) {
     let mut taken = Vec::new();
     tap_r.drain(&mut taken);
     assert_eq!(taken.len() as u64, lp.core.steps());
-    assert!(taken.iter().all(|t| t.dither[0].abs() == 0.002));
+    assert!(
+        taken.iter().any(|t| t.dither[0] != 0.0) && taken.iter().all(|t| t.dither[0].abs() < 0.01)
+    );
     assert!(wake.drain());
 }
 

@@ -4,6 +4,8 @@
 //! from the node's signals in closed loop with a probing dither and an unknown disturbance.
 use biopilot::lti::{discretize, Discretization, Port, StateSpace, TimeDomain};
 use biopilot::node::messages::{DiagnosticStatus, Header};
+use biopilot::node::pao_dither::Dither;
+use biopilot::node::pao_live::{dither_band, estimators};
 use biopilot::node::pao_monitor::{
     diagnostic_status, message, model_entries, Levels, OnlineEstimator,
 };
@@ -65,14 +67,11 @@ fn closed_loop_samples(g: f64, seconds: f64, dither: f64) -> Vec<TapSample> {
     let mut dist = 0.0;
     let n = (seconds / dt) as usize;
     let mut out = Vec::with_capacity(n);
-    let mut r = 0.0;
+    let mut probe = probe(dither);
     for k in 0..n {
         let a = (0..3).map(|j| cd[(0, j)] * x[j]).sum::<f64>();
-        // Pseudo-random binary dither held for 8 steps: its power sits below ~60 Hz, in the
-        // band of biodynamic coupling, rather than spread up to Nyquist.
-        if k % 8 == 0 {
-            r = dither * rnd().signum();
-        }
+        // The node's dither: a periodic multisine on the collective (pao_dither).
+        let r = probe.sample()[0];
         // The disturbance (voluntary inputs, gusts) is unknown to the node: low-passed noise,
         // 0.3 deg rms.
         dist = 0.995 * dist + 5e-4 * rnd();
@@ -92,6 +91,19 @@ fn closed_loop_samples(g: f64, seconds: f64, dither: f64) -> Vec<TapSample> {
     out
 }
 
+/// The node's collective dither of `rms` rad, period 4.096 s, lines in 0.5..20 Hz.
+fn probe(rms: f64) -> Dither {
+    Dither::multisine([rms, 0.0, 0.0], 4096, 1e-3, dither_band((1.0, 20.0))).unwrap()
+}
+
+/// The node's estimator for that dither.
+fn estimator() -> OnlineEstimator {
+    estimators(&probe(0.004), 1e-3, (1.0, 20.0), 0.3)
+        .pop()
+        .unwrap()
+        .1
+}
+
 #[test]
 fn model_margin_is_eight_over_the_pilot_gain() {
     for g in [2.0, 4.0, 6.0] {
@@ -105,13 +117,7 @@ fn model_margin_is_eight_over_the_pilot_gain() {
 
 #[test]
 fn online_margin_tracks_the_model_within_fifteen_percent() {
-    let est = OnlineEstimator {
-        channel: 0,
-        dt: 1e-3,
-        segment: 4096,
-        band_hz: (1.0, 20.0),
-        min_coherence: 0.3,
-    };
+    let est = estimator();
     for g in [2.0, 4.0, 6.0] {
         let s = closed_loop_samples(g, 60.0, 0.004);
         let e = est.estimate(&s, "collective").unwrap();
@@ -130,13 +136,7 @@ fn online_margin_tracks_the_model_within_fifteen_percent() {
 #[test]
 fn without_dither_there_is_nothing_to_estimate_from() {
     // theta = P a exactly: no instrument, the estimator must not invent a margin.
-    let est = OnlineEstimator {
-        channel: 0,
-        dt: 1e-3,
-        segment: 4096,
-        band_hz: (1.0, 20.0),
-        min_coherence: 0.3,
-    };
+    let est = estimator();
     let s = closed_loop_samples(4.0, 20.0, 0.0);
     let e = est.estimate(&s, "collective").unwrap();
     assert_eq!(e.gain_margin, None);

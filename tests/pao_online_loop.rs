@@ -8,7 +8,7 @@ use biopilot::closed_loop::{axis_margin, default_pilot, default_vehicle};
 use biopilot::node::app::PAO_BAND_HZ;
 use biopilot::node::discretize_model;
 use biopilot::node::pao_dither::Dither;
-use biopilot::node::pao_live::estimators;
+use biopilot::node::pao_live::{dither_band, estimators};
 use biopilot::node::pao_tap::TapSample;
 use biopilot::node::step::{CoreConfig as PilotConfig, PilotCore, Sample};
 use biopilot::vehicle::Params;
@@ -18,7 +18,7 @@ use biopilot::vehicle_node::excitation::Excitation;
 const DT: f64 = 1e-3;
 
 /// `seconds` of the lockstep loop at collective gearing `g`; the tap samples.
-fn lockstep(g: f64, seconds: f64, dither: f64) -> Vec<TapSample> {
+fn lockstep(g: f64, seconds: f64, dither: &Dither) -> Vec<TapSample> {
     let pilot = default_pilot().model;
     let d = discretize_model::at_step(&pilot, DT).unwrap();
     let mut p = PilotCore::new(
@@ -31,7 +31,7 @@ fn lockstep(g: f64, seconds: f64, dither: f64) -> Vec<TapSample> {
         },
     )
     .unwrap();
-    p.set_dither(Dither::new([dither, 0.0, 0.0], 8).unwrap());
+    p.set_dither(dither.clone());
     let params = Params {
         gearing: [g, 0.0, 0.0, 0.0],
         ..Default::default()
@@ -89,14 +89,16 @@ fn online_collective_margin_tracks_the_linearized_loop_within_fifteen_percent() 
     .unwrap();
     let g_crit = lin.critical_gearing.expect("a collective crossover");
     let f_crit = lin.critical_freq_hz.unwrap();
-    // The node's defaults: 16.384 s segments (0.061 Hz: the 1 Hz lag-yaw crossing is sharp,
-    // 4 s segments smear it and read the margin 60 % high), 60 s of signal.
-    let est = estimators([0.002, 0.0, 0.0], DT, 16.384, PAO_BAND_HZ, 0.3);
+    // The node's defaults: a 0.002 rad rms multisine of period 16.384 s (0.061 Hz
+    // resolution: the 1 Hz lag-yaw crossing is sharp), 60 s of signal.
+    let dither =
+        Dither::multisine([0.002, 0.0, 0.0], 16_384, DT, dither_band(PAO_BAND_HZ)).unwrap();
+    let est = estimators(&dither, DT, PAO_BAND_HZ, 0.3);
     assert_eq!(est.len(), 1);
     for frac in [0.4, 0.7, 0.9] {
         let g = frac * g_crit;
         // The last 60 s of 70: the first seconds are the loop settling from rest.
-        let s = lockstep(g, 70.0, 0.002);
+        let s = lockstep(g, 70.0, &dither);
         let e = est[0].1.estimate(&s[10_000..], "collective").unwrap();
         let m = e.gain_margin.expect("an online crossover");
         let truth = g_crit / g;
@@ -106,7 +108,8 @@ fn online_collective_margin_tracks_the_linearized_loop_within_fifteen_percent() 
             e.critical_freq_hz.unwrap(),
             e.confidence
         );
-        assert!((m - truth).abs() / truth < 0.15, "G {g}: {m} vs {truth}");
+        // Issue 8 asks 15 %; with the periodic dither the estimate is within 1.3 % here.
+        assert!((m - truth).abs() / truth < 0.05, "G {g}: {m} vs {truth}");
         assert!((e.critical_freq_hz.unwrap() - f_crit).abs() < 0.25);
     }
 }

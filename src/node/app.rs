@@ -140,26 +140,22 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
         Some((m, entries))
     };
     let pao_online = if params.pao_online {
-        let dither = Dither::new(params.pao_dither_rad, params.pao_dither_hold_steps)
-            .map_err(|e| format!("parameter pao.dither: {e}"))?;
-        core.set_dither(dither);
         // Only the axes the model drives can be dithered (the others are published as 0).
-        let mut amp = params.pao_dither_rad;
-        for (a, bound) in amp.iter_mut().zip(core.output_bound()) {
+        let mut rms = params.pao_dither_rad;
+        for (a, bound) in rms.iter_mut().zip(core.output_bound()) {
             if !bound {
                 *a = 0.0;
             }
         }
-        let estimators = pao_live::estimators(
-            amp,
-            step_s,
-            params.pao_segment_s,
-            PAO_BAND_HZ,
-            params.pao_min_coherence,
-        );
-        if estimators.is_empty() {
+        if rms.iter().all(|a| *a == 0.0) {
             return Err("parameter pao.online: no dithered axis is a model output".into());
         }
+        let period = (params.pao_segment_s / step_s).round() as usize;
+        let dither = Dither::multisine(rms, period, step_s, pao_live::dither_band(PAO_BAND_HZ))
+            .map_err(|e| format!("parameter pao.segment_s: {e}"))?;
+        let estimators =
+            pao_live::estimators(&dither, step_s, PAO_BAND_HZ, params.pao_min_coherence);
+        core.set_dither(dither);
         Some(OnlineMargins {
             estimators,
             window_samples: (params.pao_window_s / step_s).round() as usize,
@@ -313,10 +309,6 @@ fn param_values(p: &NodeParams, model_name: &str) -> Vec<(&'static str, Paramete
             V::Double(p.pao_dither_rad[1]),
         ),
         ("pao.dither.cyclic_lateral", V::Double(p.pao_dither_rad[2])),
-        (
-            "pao.dither.hold_steps",
-            V::Integer(p.pao_dither_hold_steps as i64),
-        ),
         ("pao.window_s", V::Double(p.pao_window_s)),
         ("pao.segment_s", V::Double(p.pao_segment_s)),
         ("pao.min_coherence", V::Double(p.pao_min_coherence)),
@@ -432,10 +424,14 @@ async fn run_async(s: Setup) -> Result<(), String> {
     );
     // The PAO monitor thread (off the step; the step only pushes into the tap).
     let pao_state = Arc::new(PaoState::default());
+    let online_on = s.pao_online.is_some();
     let online = s.pao_online.map(|o| {
-        // Room for 4 monitor periods of steps: a reader that stalls that long loses samples,
-        // counted as tap_lost.
-        let (w, r) = tap(((4.0 * PAO_UPDATE_S / p.step_s()) as usize).max(1024));
+        // Room for a whole estimate window (lockstep may run many times faster than the
+        // wall clock the monitor wakes on); a reader that falls further behind loses the
+        // oldest samples, counted as tap_lost.
+        let (w, r) = tap(o
+            .window_samples
+            .max((4.0 * PAO_UPDATE_S / p.step_s()) as usize));
         step_loop.tap = Some(w);
         (o, r)
     });
@@ -534,11 +530,11 @@ async fn run_async(s: Setup) -> Result<(), String> {
         loop {
             tokio::select! {
                 _ = tick.tick() => {
-                    // Lockstep: the simulation time of the newest sample the estimate used
-                    // (the loop runs faster or slower than the wall clock).
-                    let newest = pao_state.newest_stamp_ns.load(Relaxed);
-                    let stamp = if p.mode == Mode::Lockstep && newest != 0 {
-                        Time::from_nanos(newest)
+                    // Lockstep with the online estimate: the simulation time of the newest
+                    // sample it used (0 before the first), since the loop runs faster or
+                    // slower than the wall clock.
+                    let stamp = if p.mode == Mode::Lockstep && online_on {
+                        Time::from_nanos(pao_state.newest_stamp_ns.load(Relaxed))
                     } else {
                         Time::from_nanos(node.time_now().to_nanos())
                     };

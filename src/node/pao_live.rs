@@ -19,7 +19,10 @@ use crate::closed_loop::Gearing;
 use crate::lti::StateSpace;
 
 use super::messages::{DiagnosticStatus, Float64MultiArray, KeyValue, GEARING_LABEL};
-use super::pao_monitor::{diagnostic_status, model_entries, Entry, Levels, OnlineEstimator};
+use super::pao_dither::Dither;
+use super::pao_monitor::{
+    diagnostic_status, model_entries, Entry, Levels, OnlineEstimator, SpectralWindow,
+};
 use super::pao_tap::{TapReader, TapSample};
 use super::step::INCEPTOR_OUTPUTS;
 
@@ -246,28 +249,35 @@ impl Monitor {
     }
 }
 
-/// The estimators for the axes with a non-zero dither amplitude.
+/// The band the dither excites for margins in `band_hz`: from half its lower edge, so that
+/// a crossing at the edge has an excited bin on either side.
+pub fn dither_band(band_hz: (f64, f64)) -> (f64, f64) {
+    (0.5 * band_hz.0, band_hz.1)
+}
+
+/// The estimators for the axes `dither` excites: rectangular segments of one dither period,
+/// read at that axis's bins.
 pub fn estimators(
-    dither_rad: [f64; 3],
+    dither: &Dither,
     dt: f64,
-    segment_s: f64,
     band_hz: (f64, f64),
     min_coherence: f64,
 ) -> Vec<(&'static str, OnlineEstimator)> {
-    let segment = (segment_s / dt).round().max(16.0) as usize;
     INCEPTOR_OUTPUTS
         .iter()
         .enumerate()
-        .filter(|(k, _)| dither_rad[*k] > 0.0)
+        .filter(|(k, _)| dither.rms()[*k] > 0.0)
         .map(|(k, axis)| {
             (
                 *axis,
                 OnlineEstimator {
                     channel: k,
                     dt,
-                    segment,
+                    segment: dither.period_steps(),
                     band_hz,
                     min_coherence,
+                    window: SpectralWindow::Rect,
+                    bins: dither.bins(k).to_vec(),
                 },
             )
         })

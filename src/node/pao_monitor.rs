@@ -158,6 +158,15 @@ pub fn model_entries(
     Ok(out)
 }
 
+/// The data window of each segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpectralWindow {
+    /// For a broadband, non-periodic dither.
+    Hann,
+    /// For a dither whose period is the segment (`pao_dither`): no leakage at its bins.
+    Rect,
+}
+
 /// (b): the instrument-variable spectral estimate of one axis's loop.
 #[derive(Debug, Clone)]
 pub struct OnlineEstimator {
@@ -169,6 +178,10 @@ pub struct OnlineEstimator {
     pub band_hz: (f64, f64),
     /// Minimum coherence of r with theta' at the crossing for a usable estimate.
     pub min_coherence: f64,
+    pub window: SpectralWindow,
+    /// The DFT bins (of one segment) to read, ascending: those the dither excites. Empty:
+    /// every bin in `band_hz`.
+    pub bins: Vec<usize>,
 }
 
 impl OnlineEstimator {
@@ -179,15 +192,23 @@ impl OnlineEstimator {
             return None;
         }
         let df = 1.0 / (n as f64 * self.dt);
-        let k0 = (self.band_hz.0 / df).floor().max(1.0) as usize;
-        let k1 = ((self.band_hz.1 / df).ceil() as usize).min(n / 2 - 1);
-        if k1 <= k0 {
+        let ks: Vec<usize> = if self.bins.is_empty() {
+            let k0 = (self.band_hz.0 / df).floor().max(1.0) as usize;
+            let k1 = ((self.band_hz.1 / df).ceil() as usize).min(n / 2 - 1);
+            (k0..=k1).collect()
+        } else {
+            self.bins.iter().copied().filter(|&k| k < n / 2).collect()
+        };
+        if ks.len() < 2 {
             return None;
         }
-        let w: Vec<f64> = (0..n)
-            .map(|i| 0.5 - 0.5 * (2.0 * PI * i as f64 / n as f64).cos())
-            .collect();
-        let nb = k1 - k0 + 1;
+        let w: Vec<f64> = match self.window {
+            SpectralWindow::Hann => (0..n)
+                .map(|i| 0.5 - 0.5 * (2.0 * PI * i as f64 / n as f64).cos())
+                .collect(),
+            SpectralWindow::Rect => vec![1.0; n],
+        };
+        let nb = ks.len();
         let (mut s_rp, mut s_ro) = (vec![c64::new(0.0, 0.0); nb], vec![c64::new(0.0, 0.0); nb]);
         let (mut s_rr, mut s_oo) = (vec![0.0; nb], vec![0.0; nb]);
         let c = self.channel;
@@ -197,9 +218,11 @@ impl OnlineEstimator {
         let zero = c64::new(0.0, 0.0);
         let (mut r, mut o, mut p) = (vec![zero; n], vec![zero; n], vec![zero; n]);
         let mut scratch = vec![zero; fft.get_inplace_scratch_len()];
-        let mut start = 0;
-        while start + n <= s.len() {
-            let seg = &s[start..start + n];
+        // Segments end at the newest sample and step back by half a segment, so the
+        // estimate always includes the latest data.
+        let mut end = s.len();
+        while end >= n {
+            let seg = &s[end - n..end];
             for (i, x) in seg.iter().enumerate() {
                 r[i] = c64::new(w[i] * x.dither[c], 0.0);
                 o[i] = c64::new(w[i] * x.deflection[c], 0.0);
@@ -208,15 +231,15 @@ impl OnlineEstimator {
             for buf in [&mut r, &mut o, &mut p] {
                 fft.process_with_scratch(buf, &mut scratch);
             }
-            for (b, k) in (k0..=k1).enumerate() {
+            for (b, &k) in ks.iter().enumerate() {
                 s_rp[b] += r[k].conj() * p[k];
                 s_ro[b] += r[k].conj() * o[k];
                 s_rr[b] += r[k].norm_sqr();
                 s_oo[b] += o[k].norm_sqr();
             }
-            start += n / 2;
+            end -= n / 2;
         }
-        let f: Vec<f64> = (k0..=k1).map(|k| k as f64 * df).collect();
+        let f: Vec<f64> = ks.iter().map(|&k| k as f64 * df).collect();
         let l: Vec<c64> = s_rp.iter().zip(&s_ro).map(|(a, b)| a / b).collect();
         let coh: Vec<f64> = (0..nb)
             .map(|b| s_ro[b].norm_sqr() / (s_rr[b] * s_oo[b]).max(f64::MIN_POSITIVE))
@@ -235,9 +258,16 @@ impl OnlineEstimator {
                 let t = a.im / (a.im - b.im);
                 let re = a.re + t * (b.re - a.re);
                 let c = coh[k - 1].min(coh[k]);
-                if re > 0.0 && c >= self.min_coherence && best.is_none_or(|(g, _, _)| 1.0 / re < g)
+                let fc = f[k - 1] + t * (f[k] - f[k - 1]);
+                // The dither reaches below the band so that a crossing at its edge is seen;
+                // crossings outside the band are not reported (as the model-based margin).
+                let in_band = (self.band_hz.0..=self.band_hz.1).contains(&fc);
+                if re > 0.0
+                    && in_band
+                    && c >= self.min_coherence
+                    && best.is_none_or(|(g, _, _)| 1.0 / re < g)
                 {
-                    best = Some((1.0 / re, f[k - 1] + t * (f[k] - f[k - 1]), c));
+                    best = Some((1.0 / re, fc, c));
                 }
             }
         }

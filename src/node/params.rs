@@ -67,7 +67,6 @@ pub struct NodeParams {
     pub pao_online: bool,
     /// Dither amplitude per axis [collective, cyclic_longitudinal, cyclic_lateral], rad.
     pub pao_dither_rad: [f64; 3],
-    pub pao_dither_hold_steps: u32,
     /// Length of signal the online estimate uses, and of one Welch segment, s.
     pub pao_window_s: f64,
     pub pao_segment_s: f64,
@@ -222,22 +221,17 @@ pub const SPECS: &[ParamSpec] = &[
     spec!(
         "pao.dither.collective",
         V::Double(0.002),
-        "online estimate: dither amplitude on collective, rad (0 = no estimate for the axis)"
+        "online estimate: rms of the multisine dither on collective, rad (0 = no estimate for the axis)"
     ),
     spec!(
         "pao.dither.cyclic_longitudinal",
         V::Double(0.002),
-        "online estimate: dither amplitude on cyclic_longitudinal, rad"
+        "online estimate: rms of the dither on cyclic_longitudinal, rad"
     ),
     spec!(
         "pao.dither.cyclic_lateral",
         V::Double(0.002),
-        "online estimate: dither amplitude on cyclic_lateral, rad"
-    ),
-    spec!(
-        "pao.dither.hold_steps",
-        V::Integer(8),
-        "online estimate: steps each pseudo-random dither level is held, 1..1000"
+        "online estimate: rms of the dither on cyclic_lateral, rad"
     ),
     spec!(
         "pao.window_s",
@@ -247,7 +241,7 @@ pub const SPECS: &[ParamSpec] = &[
     spec!(
         "pao.segment_s",
         V::Double(16.384),
-        "online estimate: Welch segment, s (frequency resolution 1/segment)"
+        "online estimate: dither period = segment, s (frequency resolution 1/segment)"
     ),
     spec!(
         "pao.min_coherence",
@@ -489,13 +483,6 @@ pub fn validate(v: &BTreeMap<String, ParameterValue>) -> Result<NodeParams, Para
             "needs a non-zero pao.dither.<axis> on at least one axis".to_string(),
         ));
     }
-    let hold = integer(v, "pao.dither.hold_steps")?;
-    if !(1..=1000).contains(&hold) {
-        return Err(perr(
-            "pao.dither.hold_steps",
-            format!("must be 1..=1000, got {hold}"),
-        ));
-    }
     let pao_window_s = positive(v, "pao.window_s")?;
     let pao_segment_s = positive(v, "pao.segment_s")?;
     if pao_window_s < 2.0 * pao_segment_s || pao_window_s > 600.0 {
@@ -527,7 +514,6 @@ pub fn validate(v: &BTreeMap<String, ParameterValue>) -> Result<NodeParams, Para
     Ok(NodeParams {
         pao_online,
         pao_dither_rad,
-        pao_dither_hold_steps: hold as u32,
         pao_window_s,
         pao_segment_s,
         pao_min_coherence,
@@ -614,7 +600,6 @@ mod tests {
             ("use_sim_time", V::Integer(1)),
             ("pao.online", V::String("yes".into())),
             ("pao.dither.collective", V::Double(0.5)),
-            ("pao.dither.hold_steps", V::Integer(0)),
             ("pao.window_s", V::Double(5.0)),
             ("pao.min_coherence", V::Double(1.5)),
             ("pao.error", V::Double(2.0)),

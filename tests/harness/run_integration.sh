@@ -75,6 +75,7 @@ run puma-lockstep   "$PY" $H/it_puma_lockstep.py
 run puma-bad-input  "$PY" $H/it_puma_bad_input.py
 run pilot-puma-loop "$PY" $H/it_pilot_puma_loop.py
 run closed-loop-agreement "$PY" $H/it_closed_loop_agreement.py
+run pao-ramp "$PY" $H/it_pao_ramp.py
 run pao-margin   "$PY" $H/it_pao_margin.py
 
 echo "pilot_node/puma_node integration: $passed passed, $failed failed${failed_names:+ (${failed_names[*]})}"
