@@ -3,7 +3,7 @@
 # or through pilot_node.launch.py. Every parameter is listed in docs/pilot_node.md.
 /**/pilot:                       # any namespace, node name "pilot"
   ros__parameters:
-    model: ""                    # biopilot-lti/1 file; "" = embedded Mayo 1989 default
+    model: ""                    # biopilot-lti/1 file; "" = embedded default (reduced full pilot)
     mode: wall                   # wall | lockstep
     step_hz: 1000.0              # wall mode
     dt: 0.001                    # lockstep mode, s
@@ -26,5 +26,21 @@
         depth: 100
     diagnostics_period_s: 1.0
     use_sim_time: false
+    vehicle_model: ""            # vehicle linearization for the model-based PAO margin
+    gearing_topic: ""            # e.g. /vehicle/gearing (puma_node); "" = pao.gearing
+    pao_topic: /pilot/pao_margin
+    pao:
+      gearing: 1.0
+      period_s: 0.1
+      online: false              # true: add the probing dither, estimate the margin online
+      dither:                    # rms, rad
+        collective: 0.002
+        cyclic_longitudinal: 0.002
+        cyclic_lateral: 0.002
+      window_s: 60.0
+      segment_s: 16.384          # dither period = estimator segment
+      min_coherence: 0.3
+      warn: 1.5
+      error: 1.1
     rt_priority: 0               # 1..99 = SCHED_FIFO (needs CAP_SYS_NICE)
     step_cpu: -1
