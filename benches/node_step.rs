@@ -9,6 +9,7 @@ use std::time::Duration;
 
 use biopilot::lti::{discretize, Discretization, Port, StateSpace, TimeDomain};
 use biopilot::node::default_model;
+use biopilot::node::pao_dither::Dither;
 use biopilot::node::step::{
     CoreConfig, KernelChoice, PilotCore, Sample, ACCEL_CHANNELS, INCEPTOR_OUTPUTS,
 };
@@ -68,7 +69,22 @@ fn model_64() -> StateSpace {
 
 /// `kernel`: which kernel the core must have ended up with (the bench name says it).
 fn bench_core(c: &mut Criterion, name: &str, sys: &StateSpace, choice: KernelChoice, kernel: &str) {
+    bench_core_with(c, name, sys, choice, kernel, None);
+}
+
+/// As `bench_core`, with the online PAO margin's dither in the step when given.
+fn bench_core_with(
+    c: &mut Criterion,
+    name: &str,
+    sys: &StateSpace,
+    choice: KernelChoice,
+    kernel: &str,
+    dither: Option<Dither>,
+) {
     let mut core = PilotCore::with_kernel(sys, cfg(), choice).unwrap();
+    if let Some(d) = dither {
+        core.set_dither(d);
+    }
     assert_eq!(
         core.stepper().kernel_name(),
         kernel,
@@ -100,6 +116,16 @@ fn benches(c: &mut Criterion) {
     let dense_name = format!("pilot_step/embedded_default_{n}_states_dense");
     bench_core(c, &modal_name, &embedded, auto, "modal");
     bench_core(c, &dense_name, &embedded, dense, "dense");
+    // The node's default online-margin dither (16.384 s multisine on the three axes).
+    let dither = Dither::multisine([0.002; 3], 16_384, 0.001, (0.5, 20.0)).unwrap();
+    bench_core_with(
+        c,
+        &format!("{modal_name}_pao_dither"),
+        &embedded,
+        auto,
+        "modal",
+        Some(dither),
+    );
     bench_core(
         c,
         "pilot_step/64_states_6_in_3_out_modal",
