@@ -113,7 +113,7 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
         mf.save(&params.export_discrete_model)
             .map_err(|e| format!("parameter export_discrete_model: {e}"))?;
     }
-    let core = PilotCore::new(
+    let mut core = PilotCore::new(
         &discrete,
         CoreConfig {
             max_input: params.max_input,
@@ -123,7 +123,6 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
         },
     )
     .map_err(|e| format!("parameter model ({}): {e}", model.name))?;
-    let mut core = core;
     let pao_model = if params.vehicle_model.is_empty() {
         None
     } else {
@@ -560,8 +559,8 @@ async fn run_async(s: Setup) -> Result<(), String> {
                 item = stream.next() => match item {
                     Some(Ok((msg, _))) => {
                         if let Err(e) = pao_state.offer_gearing(&msg) {
-                            // Counted (gearing_rejected); said once per kind would be
-                            // nicer, but a bad gearing source is worth hearing about.
+                            // Every rejection is counted (gearing_rejected); the first three
+                            // are also logged, so a bad source is heard without flooding.
                             if pao_state.gearing_rejected.load(Relaxed) <= 3 {
                                 note!("pilot_node: gearing message rejected: {e}");
                             }

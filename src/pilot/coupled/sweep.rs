@@ -63,24 +63,30 @@ pub fn grid(
     for &male in males {
         for &stature_m in statures {
             for &bmi in bmis {
-                for &task in tasks {
-                    for &collective in collectives {
-                        v.push(Case {
-                            subject: Subject {
-                                male,
-                                stature_m,
-                                bmi,
-                                ..Subject::default()
-                            },
-                            task,
-                            collective,
-                        });
-                    }
-                }
+                let subject = Subject {
+                    male,
+                    stature_m,
+                    bmi,
+                    ..Subject::default()
+                };
+                push_cases(&mut v, &subject, tasks, collectives);
             }
         }
     }
     v
+}
+
+/// One case per task and collective for `subject`, in that order.
+fn push_cases(v: &mut Vec<Case>, subject: &Subject, tasks: &[Task], collectives: &[f64]) {
+    for &task in tasks {
+        for &collective in collectives {
+            v.push(Case {
+                subject: subject.clone(),
+                task,
+                collective,
+            });
+        }
+    }
 }
 
 /// Deterministic xorshift64* generator (no dependency; reproducible by seed).
@@ -113,20 +119,13 @@ pub fn sample_population(n: usize, seed: u64, tasks: &[Task], collectives: &[f64
         let (mu, sd) = if male { (1.76, 0.07) } else { (1.63, 0.065) };
         let stature_m = mu + sd * rng.normal().clamp(-2.5, 2.5);
         let bmi = (25.5 + 3.0 * rng.normal()).clamp(19.0, 33.0);
-        for &task in tasks {
-            for &collective in collectives {
-                v.push(Case {
-                    subject: Subject {
-                        male,
-                        stature_m,
-                        bmi,
-                        ..Subject::default()
-                    },
-                    task,
-                    collective,
-                });
-            }
-        }
+        let subject = Subject {
+            male,
+            stature_m,
+            bmi,
+            ..Subject::default()
+        };
+        push_cases(&mut v, &subject, tasks, collectives);
     }
     v
 }
