@@ -78,6 +78,11 @@ pub struct BdftArgs {
     /// torso) or one-way (cascade, arm masses lumped on the torso)
     #[arg(long, default_value = "two-way")]
     pub coupling: String,
+    /// Trunk support of --config full: none (the paper's passive torso), upright
+    /// (postural stiffness) or cockpit (upright + backrest and harness); the arms-only
+    /// model has no torso and ignores it
+    #[arg(long, value_enum, default_value = "cockpit")]
+    pub seat: super::seat::SeatArg,
     #[command(flatten)]
     pub subject: super::subject::SubjectArgs,
 }

@@ -42,9 +42,15 @@ pub fn run(args: &BdftArgs) -> Result<()> {
         task,
         collective: args.collective,
         coupling,
+        seat: args.seat.into(),
         ..PilotOptions::default()
     };
-    let what = format!("{} at {} collective", task.name(), args.collective);
+    let what = format!(
+        "{} at {} collective, seat {}",
+        task.name(),
+        args.collective,
+        opts.seat
+    );
     let full = coupled::pilot_model(&opts, &cfg)
         .with_context(|| format!("building the full pilot ({what})"))?;
     let arms = coupled::assembly::arms_only(&opts, &cfg)
@@ -52,11 +58,19 @@ pub fn run(args: &BdftArgs) -> Result<()> {
     let name = format!("full-bdft-{}-{:.0}", task.name(), args.collective * 100.0);
     if let Some(path) = &args.export {
         let desc = format!(
-            "BDFT of the full pilot (torso CMS + arms, {coupling:?} coupling), task {}, collective {:.0} %: seat accelerations [m/s^2, rad/s^2] to inceptor rotations [rad]",
+            "BDFT of the full pilot (torso CMS + arms, {coupling:?} coupling, seat {}), task {}, collective {:.0} %: seat accelerations [m/s^2, rad/s^2] to inceptor rotations [rad]",
+            opts.seat,
             task.name(),
             args.collective * 100.0
         );
-        ModelFile::new(&name, desc, full.ss.clone()).save(path)?;
+        let mut mf = ModelFile::new(&name, desc, full.ss.clone());
+        mf.metadata = json!({
+            "task": task.name(),
+            "collective": args.collective,
+            "coupling": coupling,
+            "seat": opts.seat,
+        });
+        mf.save(path)?;
         eprintln!("wrote {}", path.display());
     }
     let rf = lti::channels(&full.ss, &lti::freq_response(&full.ss, &freqs)?);

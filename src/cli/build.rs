@@ -30,6 +30,10 @@ pub struct BuildArgs {
     /// Torso-arm coupling: two-way or one-way
     #[arg(long, default_value = "two-way")]
     pub coupling: String,
+    /// Trunk support: none (the paper's passive torso), upright (postural stiffness) or
+    /// cockpit (upright + backrest and harness); recorded in the file's metadata
+    #[arg(long, value_enum, default_value = "cockpit")]
+    pub seat: super::seat::SeatArg,
     /// Data directory with upper_limb/, anthropometry/, cockpit/ (default: the shipped data)
     #[arg(long)]
     pub data: Option<PathBuf>,
@@ -52,6 +56,7 @@ pub fn run(args: &BuildArgs) -> Result<()> {
             task,
             collective: args.collective,
             coupling,
+            seat: args.seat.into(),
             ..PilotOptions::default()
         },
         tolerance: args.tolerance,

@@ -19,6 +19,7 @@ mod pilot_select;
 mod puma;
 mod puma_simulate;
 mod reduce;
+mod seat;
 mod sim;
 mod subject;
 mod sweep;

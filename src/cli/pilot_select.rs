@@ -5,7 +5,8 @@ use anyhow::{bail, Context, Result};
 use biopilot::closed_loop;
 use biopilot::lti::StateSpace;
 use biopilot::model_file::ModelFile;
-use biopilot::pilot::arms::bdft_arms;
+use biopilot::pilot::arms::{bdft_arms, ArmsConfig};
+use biopilot::pilot::coupled::{build_reduced, BuildOptions, PilotOptions};
 use clap::Args;
 
 use super::bdft::{arms_config, TaskArg};
@@ -19,6 +20,10 @@ pub struct PilotArgs {
     /// Use the arms-only musculoskeletal pilot (bdft --config arms) with this task instead
     #[arg(long, value_enum)]
     pub task: Option<TaskArg>,
+    /// Build the reduced full pilot (PT, 50 %, default subject, as `biopilot build`) with
+    /// this trunk support instead of using the embedded default (which is `cockpit`)
+    #[arg(long, value_enum, conflicts_with_all = ["pilot", "task"])]
+    pub seat: Option<super::seat::SeatArg>,
 }
 
 /// The chosen pilot model and a name for it.
@@ -32,6 +37,21 @@ pub fn pilot_model(a: &PilotArgs) -> Result<(String, StateSpace)> {
         let task = t.into();
         let sys = bdft_arms(task, 0.5, &cfg).context("building the arms-only pilot")?;
         return Ok((format!("arms-bdft-{}-50", task.name()), sys));
+    }
+    if let Some(seat) = a.seat {
+        let opts = BuildOptions {
+            pilot: PilotOptions {
+                seat: seat.into(),
+                ..PilotOptions::default()
+            },
+            ..BuildOptions::default()
+        };
+        let built = build_reduced(&opts, &ArmsConfig::shipped()?, &mut |_| {})
+            .context("building the full pilot")?;
+        return Ok((
+            format!("{} (seat {})", built.file.name, opts.pilot.seat),
+            built.file.model,
+        ));
     }
     let mf = closed_loop::default_pilot();
     Ok((format!("embedded default ({})", mf.name), mf.model))

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use biopilot::model_file::write_atomic;
-use biopilot::pilot::coupled::sweep::{grid, run_sweep, sample_population, CaseResult};
+use biopilot::pilot::coupled::sweep::{grid, run_sweep_on, sample_population, CaseResult};
 use biopilot::pilot::muscle::Task;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -53,6 +53,9 @@ pub struct SweepArgs {
     /// Data directory (default: the shipped data)
     #[arg(long)]
     pub data: Option<PathBuf>,
+    /// Trunk support of every case: none, upright or cockpit
+    #[arg(long, value_enum, default_value = "cockpit")]
+    pub seat: super::seat::SeatArg,
     /// Write the results here: .csv or .json
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
@@ -146,7 +149,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} cases  {elapsed} (eta {eta})")
             .map_err(|e| anyhow::anyhow!("{e}"))?,
     );
-    let results = run_sweep(&cases, &cfg, threads, &|_| bar.inc(1));
+    let results = run_sweep_on(&cases, &cfg, args.seat.into(), threads, &|_| bar.inc(1));
     bar.finish_and_clear();
     let failed = results.iter().filter(|r| r.error.is_some()).count();
     eprintln!(

@@ -9,6 +9,7 @@ use serde_json::json;
 
 use super::freq_spec::parse_freq_spec;
 use super::output::{num, print_json};
+use super::seat::SeatArg;
 
 #[derive(Subcommand, Debug)]
 pub enum TorsoCommand {
@@ -18,6 +19,9 @@ pub enum TorsoCommand {
     Frf(TorsoFrfArgs),
     /// Re-run the stiffness calibration against the paper's Tables 1-2 (takes minutes)
     Calibrate(CalibrateArgs),
+    /// Re-run the postural (upright trunk) stiffness calibration against the measured
+    /// sagittal modes (Kitazaki & Griffin's experiment column; about a second)
+    Postural(PosturalArgs),
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug)]
@@ -67,6 +71,11 @@ pub struct ModesArgs {
     pub sagittal: bool,
     #[arg(long, value_enum, default_value = "included")]
     pub arms: ArmsArg,
+    /// Trunk support: none (default here: the paper's passive torso, Tables 1-2), upright
+    /// (postural stiffness, the measured condition) or cockpit (upright + backrest and
+    /// harness, the pilot's default); with a support the sagittal variant uses the 3D set
+    #[arg(long, value_enum, default_value = "none")]
+    pub seat: SeatArg,
     /// Number of modes to list
     #[arg(short = 'n', long, default_value_t = 10)]
     pub count: usize,
@@ -85,6 +94,9 @@ pub struct TorsoFrfArgs {
     pub variant: VariantArg,
     #[arg(long, value_enum, default_value = "included")]
     pub arms: ArmsArg,
+    /// Trunk support: none (default here, the paper's passive torso), upright or cockpit
+    #[arg(long, value_enum, default_value = "none")]
+    pub seat: SeatArg,
     /// Responses to report (repeatable): transmissibility_z, transmissibility_x,
     /// apparent_mass_z, apparent_mass_x, or any `<row>_accel/<input>`
     #[arg(long = "output", visible_alias = "response")]
@@ -94,6 +106,19 @@ pub struct TorsoFrfArgs {
     /// Also write a Bode plot (.svg or .png)
     #[arg(long, value_name = "OUT")]
     pub plot: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct PosturalArgs {
+    /// Where to write the result (the committed default is data/torso/postural.json)
+    #[arg(
+        short = 'o',
+        long = "output",
+        default_value = "data/torso/postural.json"
+    )]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -117,6 +142,7 @@ pub fn run(cmd: &TorsoCommand) -> Result<()> {
         TorsoCommand::Modes(a) => modes(a),
         TorsoCommand::Frf(a) => frf(a),
         TorsoCommand::Calibrate(a) => calibrate(a),
+        TorsoCommand::Postural(a) => postural(a),
     }
 }
 
@@ -129,14 +155,15 @@ fn modes(args: &ModesArgs) -> Result<()> {
     } else {
         args.variant.into()
     };
-    let report = torso::modes(variant, args.arms.into(), args.count)?;
+    let report = torso::modes_on(variant, args.arms.into(), args.seat.into(), args.count)?;
     if args.json {
         return print_json(&serde_json::to_value(&report)?);
     }
     println!(
-        "torso {:?}, arms {:?}: total mass {} kg, modal damping ζ = {} ({})",
+        "torso {:?}, arms {:?}, seat {}: total mass {} kg, modal damping ζ = {} ({})",
         report.variant,
         report.arms,
+        report.seat,
         num(report.total_mass_kg),
         num(report.damping_ratio),
         report.parameters
@@ -161,7 +188,12 @@ fn modes(args: &ModesArgs) -> Result<()> {
 
 fn frf(args: &TorsoFrfArgs) -> Result<()> {
     let freqs = parse_freq_spec(&args.freqs, args.log)?;
-    let all = torso::frf(args.variant.into(), args.arms.into(), &freqs)?;
+    let all = torso::frf_on(
+        args.variant.into(),
+        args.arms.into(),
+        args.seat.into(),
+        &freqs,
+    )?;
     let names: Vec<String> = if args.responses.is_empty() {
         [
             "transmissibility_z",
@@ -232,5 +264,44 @@ fn calibrate(args: &CalibrateArgs) -> Result<()> {
     for note in &result.notes {
         println!("note: {note}");
     }
+    Ok(())
+}
+
+fn postural(args: &PosturalArgs) -> Result<()> {
+    let result = torso::support::calibrate_postural(&Default::default())?;
+    result.save(&args.out)?;
+    if args.json {
+        return print_json(&serde_json::to_value(&result)?);
+    }
+    let p = &result.params;
+    println!(
+        "wrote {}: thoracic {} N m/rad, lumbar {} N m/rad per joint, hip {} N m/rad, tau {} s",
+        args.out.display(),
+        num(p.thoracic_k),
+        num(p.lumbar_k),
+        num(p.hip_k),
+        num(p.damping_time_s)
+    );
+    for m in &result.matches {
+        match (m.achieved_hz, m.error_percent) {
+            (Some(f), Some(e)) => println!(
+                "  measured mode {}: {} Hz, model {} Hz ({e:+.1} %)",
+                m.mode,
+                num(m.measured_hz),
+                num(f)
+            ),
+            _ => println!(
+                "  measured mode {}: {} Hz, no model mode",
+                m.mode,
+                num(m.measured_hz)
+            ),
+        }
+    }
+    let (i, f, mz) = result.principal_vertical;
+    println!(
+        "  principal vertical mode: mode {i}, {} Hz, vertical effective mass {} kg",
+        num(f),
+        num(mz)
+    );
     Ok(())
 }

@@ -3,6 +3,7 @@
 pub mod bdft;
 pub mod box_qp;
 pub mod closure;
+pub mod design;
 pub mod linearize;
 pub mod shoulder;
 pub mod simulate;

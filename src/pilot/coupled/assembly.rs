@@ -26,7 +26,7 @@ use crate::pilot::arm::Side;
 use crate::pilot::arms::bdft::base_inputs;
 use crate::pilot::arms::{limb_model, shoulder_model, ArmsConfig};
 use crate::pilot::muscle::Task;
-use crate::pilot::torso::CmsModel;
+use crate::pilot::torso::{CmsModel, Seat};
 
 /// How the arms act on the torso.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -58,6 +58,9 @@ pub struct PilotOptions {
     /// Collective lever setting in [0, 1].
     pub collective: f64,
     pub coupling: Coupling,
+    /// Trunk support: backrest, harness and postural stiffness
+    /// (`pilot::torso::support`); `Seat::None` is the paper's passive torso.
+    pub seat: Seat,
     /// Factor on the torso stiffness: 1 = calibrated; very large values
     /// make the torso rigid (the arms-only limit, for checks).
     pub torso_stiffness_scale: f64,
@@ -69,6 +72,7 @@ impl Default for PilotOptions {
             task: Task::PT,
             collective: 0.5,
             coupling: Coupling::TwoWay,
+            seat: Seat::Cockpit,
             torso_stiffness_scale: 1.0,
         }
     }
@@ -106,7 +110,7 @@ fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
 /// set for the subject, `pilot::coupled::subject`); `cfg.cockpit` is the
 /// cockpit as laid out for the reference subject.
 pub fn pilot_model(opts: &PilotOptions, cfg: &ArmsConfig) -> Result<FullPilot> {
-    let torso = torso_for_subject(&cfg.subject, opts.coupling)?;
+    let torso = torso_for_subject(&cfg.subject, opts.coupling, opts.seat)?;
     pilot_from_torso(&torso, opts, &config_for_subject(&cfg.subject, cfg)?)
 }
 

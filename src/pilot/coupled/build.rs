@@ -176,11 +176,12 @@ pub fn build_reduced(
     let mut file = ModelFile::new(
         &name,
         format!(
-            "Reduced full pilot (torso CMS + both arms, {:?} coupling; task {}, collective {:.0} %): \
+            "Reduced full pilot (torso CMS + both arms, {:?} coupling, seat {}; task {}, collective {:.0} %): \
              seat accelerations (REP 103, m/s^2 and rad/s^2 about the seat reference point, \
              perturbation from trim) to collective, cyclic_longitudinal, cyclic_lateral lever \
              rotations relative to the cockpit [rad]. Balanced truncation {n} -> {order} states.",
             p.coupling,
+            p.seat,
             p.task.name(),
             p.collective * 100.0
         ),
@@ -197,6 +198,7 @@ pub fn build_reduced(
         "task": p.task.name(),
         "collective": p.collective,
         "coupling": p.coupling,
+        "seat": p.seat,
         "source": format!("biopilot {} (pilot::coupled::build)", env!("CARGO_PKG_VERSION")),
         "full_order": n,
         "order": order,

@@ -26,7 +26,9 @@
 //! frequencies follow the scaling (axial modes ∝ 1/λ) rather than data.
 use crate::pilot::arm::Subject;
 use crate::pilot::arms::ArmsConfig;
-use crate::pilot::torso::{self, ArmMasses, CmsModel, TorsoData, TorsoModel, Variant};
+use crate::pilot::torso::{
+    self, ArmMasses, CmsModel, Seat, Support, SupportParams, TorsoData, TorsoModel, Variant,
+};
 
 use super::assembly::Coupling;
 use super::error::{CoupledError, Result};
@@ -93,8 +95,10 @@ pub fn scaled_torso_data(subject: &Subject) -> Result<TorsoData> {
 }
 
 /// The torso CMS model of `subject` for `coupling` (arm masses removed for
-/// two-way coupling, lumped for one-way), with the stored calibration.
-pub fn torso_for_subject(subject: &Subject, coupling: Coupling) -> Result<CmsModel> {
+/// two-way coupling, lumped for one-way), with the stored calibration and
+/// the trunk support of `seat`, scaled like the torso
+/// (`torso::SupportParams::scaled`).
+pub fn torso_for_subject(subject: &Subject, coupling: Coupling, seat: Seat) -> Result<CmsModel> {
     let arms = match coupling {
         Coupling::TwoWay => ArmMasses::Removed,
         Coupling::OneWay => ArmMasses::Included,
@@ -109,11 +113,15 @@ pub fn torso_for_subject(subject: &Subject, coupling: Coupling) -> Result<CmsMod
         },
     )?;
     let scales = torso::calibrate::stored_calibration()?.scales_for(Variant::ThreeD)?;
-    Ok(torso::craig_bampton(
+    let s = SubjectScales::of(subject)?;
+    let params = SupportParams::stored()?.scaled(s.length, s.mass, s.width);
+    let support = Support::build(&model, seat, &params)?;
+    Ok(torso::craig_bampton_on(
         &model,
         &scales,
         model.default_damping_ratio,
         torso::CMS_CUTOFF_HZ,
+        &support,
     )?)
 }
 

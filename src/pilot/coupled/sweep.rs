@@ -16,6 +16,7 @@ use crate::lti::freq_response;
 use crate::pilot::arm::Subject;
 use crate::pilot::arms::ArmsConfig;
 use crate::pilot::muscle::Task;
+use crate::pilot::torso::Seat;
 
 /// One case of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,6 +45,7 @@ pub struct CaseResult {
     pub bmi: f64,
     pub task: &'static str,
     pub collective: f64,
+    pub seat: &'static str,
     pub full_order: Option<usize>,
     pub order: Option<usize>,
     pub max_relative_error: Option<f64>,
@@ -130,7 +132,7 @@ pub fn sample_population(n: usize, seed: u64, tasks: &[Task], collectives: &[f64
     v
 }
 
-fn run_case(index: usize, case: &Case, base: &ArmsConfig, freqs: &[f64]) -> CaseResult {
+fn run_case(index: usize, case: &Case, base: &ArmsConfig, seat: Seat, freqs: &[f64]) -> CaseResult {
     let mut r = CaseResult {
         index,
         sex: if case.subject.male { "male" } else { "female" },
@@ -139,6 +141,7 @@ fn run_case(index: usize, case: &Case, base: &ArmsConfig, freqs: &[f64]) -> Case
         bmi: case.subject.bmi,
         task: case.task.name(),
         collective: case.collective,
+        seat: seat.name(),
         full_order: None,
         order: None,
         max_relative_error: None,
@@ -151,6 +154,7 @@ fn run_case(index: usize, case: &Case, base: &ArmsConfig, freqs: &[f64]) -> Case
         pilot: PilotOptions {
             task: case.task,
             collective: case.collective,
+            seat,
             ..PilotOptions::default()
         },
         ..BuildOptions::default()
@@ -187,11 +191,23 @@ fn run_case(index: usize, case: &Case, base: &ArmsConfig, freqs: &[f64]) -> Case
     r
 }
 
-/// Runs every case on `threads` threads; `done` is called after each case
-/// (from the worker threads). Results are in case order.
+/// Runs every case on `threads` threads with the default (cockpit) seat;
+/// `done` is called after each case (from the worker threads). Results are
+/// in case order.
 pub fn run_sweep(
     cases: &[Case],
     cfg: &ArmsConfig,
+    threads: usize,
+    done: &(dyn Fn(&CaseResult) + Sync),
+) -> Vec<CaseResult> {
+    run_sweep_on(cases, cfg, Seat::default(), threads, done)
+}
+
+/// [`run_sweep`] with the trunk support `seat` for every case.
+pub fn run_sweep_on(
+    cases: &[Case],
+    cfg: &ArmsConfig,
+    seat: Seat,
     threads: usize,
     done: &(dyn Fn(&CaseResult) + Sync),
 ) -> Vec<CaseResult> {
@@ -203,7 +219,7 @@ pub fn run_sweep(
             s.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(case) = cases.get(i) else { break };
-                let r = run_case(i, case, cfg, &freqs);
+                let r = run_case(i, case, cfg, seat, &freqs);
                 done(&r);
                 results.lock().unwrap_or_else(|p| p.into_inner()).push(r);
             });

@@ -393,6 +393,35 @@ impl TorsoModel {
         row
     }
 
+    /// A scalar strain Σ c_i q_i over the full DOF list of the elements (as
+    /// `elements::point_terms` builds it) as a row over the generalized
+    /// coordinates; `None` when none of its DOFs is in this variant, an
+    /// error when only some are (the strain would couple the planes).
+    pub fn generalized_row(&self, terms: &[(usize, f64)]) -> Result<Option<Vec<f64>>> {
+        let mut pos = vec![usize::MAX; self.elements.n_dof];
+        for (k, (ni, c)) in self.phys_dofs.iter().enumerate() {
+            pos[self.elements.nodes[*ni].first_dof + c] = k;
+        }
+        let inside = terms.iter().filter(|(i, _)| pos[*i] != usize::MAX).count();
+        if inside == 0 {
+            return Ok(None);
+        }
+        if inside != terms.len() {
+            return Err(TorsoError::Numerical(
+                "a support element couples the planes of this variant".into(),
+            ));
+        }
+        let ng = self.t.ncols();
+        let mut row = vec![0.0; ng];
+        for (i, c) in terms {
+            let k = pos[*i];
+            for (j, r) in row.iter_mut().enumerate() {
+                *r += c * self.t[(k, j)];
+            }
+        }
+        Ok(Some(row))
+    }
+
     /// Sum of the body masses [kg].
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().map(|b| b.mass).sum()

@@ -22,7 +22,8 @@ use super::assembly::TorsoModel;
 use super::error::{Result, TorsoError};
 use super::linalg::{generalized_eigen, null_space, sub};
 use super::params::Scales;
-use super::system::{seated_system, OutputRow, SeatedSystem};
+use super::support::{Seat, Support};
+use super::system::{seated_system_on, OutputRow, SeatedSystem};
 
 const COMPS: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
 
@@ -42,6 +43,8 @@ pub struct CmsModel {
     pub seat_node: [f64; 3],
     /// Total mass of the reduced model [kg].
     pub total_mass_kg: f64,
+    /// Trunk support the model was reduced with.
+    pub seat: Seat,
 }
 
 /// Craig–Bampton reduction of a 3D `model` keeping fixed-interface modes below `cutoff_hz`.
@@ -51,6 +54,19 @@ pub fn craig_bampton(
     zeta: f64,
     cutoff_hz: f64,
 ) -> Result<CmsModel> {
+    craig_bampton_on(model, scales, zeta, cutoff_hz, &Support::none())
+}
+
+/// [`craig_bampton`] of the torso with trunk support (`system::seated_system_on`):
+/// the backrest and harness anchors move with the seat node, which stays an
+/// interface, so the reduced model keeps the support exactly in its statics.
+pub fn craig_bampton_on(
+    model: &TorsoModel,
+    scales: &Scales,
+    zeta: f64,
+    cutoff_hz: f64,
+    support: &Support,
+) -> Result<CmsModel> {
     if !(cutoff_hz.is_finite() && cutoff_hz > 0.0) {
         return Err(TorsoError::Parameter(format!(
             "cut-off must be > 0 Hz, got {cutoff_hz}"
@@ -59,7 +75,7 @@ pub fn craig_bampton(
     if model.seat_comps.len() != 6 {
         return Err(TorsoError::Parameter("CMS needs the 3D model".into()));
     }
-    let full = seated_system(model, scales, zeta)?;
+    let full = seated_system_on(model, scales, zeta, support)?;
     let nf = model.n_free;
     let ng = model.m_g.nrows();
     let sb = model.elements.shoulder_body;
@@ -162,6 +178,7 @@ pub fn craig_bampton(
         shoulder_points: model.elements.shoulder_points,
         seat_node: model.elements.nodes[model.elements.seat].pos,
         total_mass_kg: total,
+        seat: support.seat,
     })
 }
 

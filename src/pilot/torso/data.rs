@@ -226,10 +226,18 @@ impl TorsoData {
             .ok_or_else(|| data_err("de_leva_male.csv", format!("no segment '{name}'")))
     }
 
-    /// Sum of every mass in the data [kg] (spine chain + viscera).
+    /// Total mass of the torso [kg]: the spine chain plus the viscera, less
+    /// the viscera carved out of the pelvis (V_S1, viscera.csv header), whose
+    /// mass the copied Pelvis mass already holds. Equals the sum of the
+    /// model's body masses with the arms included (tests/torso_model.rs).
     pub fn total_mass(&self) -> f64 {
         self.spine.iter().map(|b| b.mass_kg).sum::<f64>()
-            + self.viscera.iter().map(|v| v.mass_kg).sum::<f64>()
+            + self
+                .viscera
+                .iter()
+                .filter(|v| v.level != "Pelvis")
+                .map(|v| v.mass_kg)
+                .sum::<f64>()
     }
 }
 

@@ -17,15 +17,23 @@ pub mod linalg;
 pub mod modal;
 pub mod params;
 pub mod response;
+pub mod support;
 pub mod system;
 
-pub use api::{calibrated_model, coupling_model, frf, modes, CMS_CUTOFF_HZ};
+pub use api::{
+    calibrated_model, coupling_model, coupling_model_on, frf, frf_on, modes, modes_on, support_for,
+    CMS_CUTOFF_HZ,
+};
 pub use assembly::{ModelOptions, TorsoModel, Variant};
 pub use bodies::ArmMasses;
 pub use calibrate::{calibrate, CalibrationResult, CalibrationSettings};
-pub use cms::{craig_bampton, CmsModel};
+pub use cms::{craig_bampton, craig_bampton_on, CmsModel};
 pub use data::TorsoData;
 pub use error::{Result, TorsoError};
-pub use modal::{modal_analysis, modal_report, ModalAnalysis, ModalReport};
+pub use modal::{
+    modal_analysis, modal_analysis_on, modal_report, modal_report_on, ModalAnalysis, ModalReport,
+};
 pub use params::{Group, Plane, Scales};
 pub use response::{torso_frf, TorsoFrf};
+pub use support::{Seat, Support, SupportParams};
+pub use system::{seated_system, seated_system_on};

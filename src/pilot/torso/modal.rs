@@ -9,6 +9,7 @@ use super::bodies::ArmMasses;
 use super::error::Result;
 use super::linalg::{freq_hz, generalized_eigen, sub, sym_eigen};
 use super::params::{Plane, Scales};
+use super::support::{Seat, Support};
 
 /// Modes of one model.
 #[derive(Debug, Clone)]
@@ -59,7 +60,19 @@ pub(crate) fn seat_influence(k: &Mat<f64>, nf: usize) -> Result<Mat<f64>> {
 
 /// Full modal analysis of `model` with stiffness `scales`.
 pub fn modal_analysis(model: &TorsoModel, scales: &Scales) -> Result<ModalAnalysis> {
-    let k = model.stiffness(scales)?;
+    modal_analysis_on(model, scales, &Support::none())
+}
+
+/// [`modal_analysis`] with trunk support (its stiffness added).
+pub fn modal_analysis_on(
+    model: &TorsoModel,
+    scales: &Scales,
+    support: &Support,
+) -> Result<ModalAnalysis> {
+    let mut k = model.stiffness(scales)?;
+    if !support.elements.is_empty() {
+        k += support.stiffness(model.m_g.nrows())?;
+    }
     let nf = model.n_free;
     let f: Vec<usize> = (0..nf).collect();
     let mff = sub(&model.m_g, &f, &f);
@@ -175,6 +188,8 @@ pub struct ModeReport {
 pub struct ModalReport {
     pub variant: Variant,
     pub arms: ArmMasses,
+    /// Trunk support (`none` = the paper's passive torso).
+    pub seat: Seat,
     pub total_mass_kg: f64,
     pub damping_ratio: f64,
     /// Source of the stiffness scale factors (calibration file, date).
@@ -190,7 +205,28 @@ pub fn modal_report(
     n_modes: usize,
     parameters: &str,
 ) -> Result<ModalReport> {
-    let ma = modal_analysis(model, scales)?;
+    modal_report_on(
+        model,
+        scales,
+        &Support::none(),
+        damping_ratio,
+        n_modes,
+        parameters,
+    )
+}
+
+/// [`modal_report`] with trunk support. The damping ratio reported is the
+/// passive modal ratio; the support's dashpots add to it (see
+/// `system::seated_system_on`), so with a support it is a lower bound.
+pub fn modal_report_on(
+    model: &TorsoModel,
+    scales: &Scales,
+    support: &Support,
+    damping_ratio: f64,
+    n_modes: usize,
+    parameters: &str,
+) -> Result<ModalReport> {
+    let ma = modal_analysis_on(model, scales, support)?;
     let modes = (0..n_modes.min(ma.frequencies_hz.len()))
         .map(|i| {
             let e = ma.effective_mass.as_ref().map_or([0.0; 3], |e| e[i]);
@@ -211,6 +247,7 @@ pub fn modal_report(
     Ok(ModalReport {
         variant: model.options.variant,
         arms: model.options.arms,
+        seat: support.seat,
         total_mass_kg: model.total_mass(),
         damping_ratio,
         parameters: parameters.into(),

@@ -9,6 +9,7 @@ use super::error::{Result, TorsoError};
 use super::linalg::{generalized_eigen, sub};
 use super::modal::seat_influence;
 use super::params::Scales;
+use super::support::Support;
 
 /// A named displacement row over all coordinates (its derivatives give velocity, acceleration).
 #[derive(Debug, Clone)]
@@ -111,13 +112,32 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 /// The full model as a seated system with modal damping ratio `zeta`.
 /// Rows: `head_{x,y,z}` and `shoulder_{left,right}_{x,y,z}` where the plane keeps them.
 pub fn seated_system(model: &TorsoModel, scales: &Scales, zeta: f64) -> Result<SeatedSystem> {
+    seated_system_on(model, scales, zeta, &Support::none())
+}
+
+/// [`seated_system`] with trunk support: K = K_passive + K_support and
+/// C = (modal damping of the passive body, ratio `zeta`) + C_support. The
+/// passive modal damping is that of the paper's torso whatever the seat, so
+/// `Support::none()` gives exactly the passive system.
+pub fn seated_system_on(
+    model: &TorsoModel,
+    scales: &Scales,
+    zeta: f64,
+    support: &Support,
+) -> Result<SeatedSystem> {
     if !model.options.buttocks {
         return Err(TorsoError::Parameter(
             "a seated system needs the buttocks (seat connection)".into(),
         ));
     }
-    let k = model.stiffness(scales)?;
-    let c = modal_damping(&model.m_g, &k, model.n_free, zeta)?;
+    let kp = model.stiffness(scales)?;
+    let mut c = modal_damping(&model.m_g, &kp, model.n_free, zeta)?;
+    let mut k = kp;
+    if !support.elements.is_empty() {
+        let n = model.m_g.nrows();
+        k += support.stiffness(n)?;
+        c += support.damping(n)?;
+    }
     let head = model.node("Head")?;
     let mut rows = Vec::new();
     for (d, ax) in AXES.iter().enumerate() {
