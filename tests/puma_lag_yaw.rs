@@ -236,10 +236,20 @@ fn the_sway_path_goes_through_airframe_yaw() {
 
 #[test]
 fn the_low_frequency_collective_coupling_needs_the_yaw_path() {
-    // docs/closed_loop.md: with the default (full) pilot the collective loop crosses first
-    // near 1.1 Hz, under nominal gearing; without airframe yaw only the 4 Hz bounce is left.
-    use biopilot::closed_loop::{axis_margin, default_pilot};
-    let pilot = default_pilot().model;
+    // docs/closed_loop.md: with the full pilot on the passive torso (`--seat none`, nothing
+    // behind the back: the default until issue 13) the collective loop crosses first near
+    // 1.1 Hz, under nominal gearing; without airframe yaw only the 4 Hz bounce is left.
+    use biopilot::closed_loop::axis_margin;
+    use biopilot::pilot::arms::ArmsConfig;
+    use biopilot::pilot::coupled::{pilot_model, PilotOptions};
+    use biopilot::pilot::torso::Seat;
+    let opts = PilotOptions {
+        seat: Seat::None,
+        ..PilotOptions::default()
+    };
+    let pilot = pilot_model(&opts, &ArmsConfig::shipped().unwrap())
+        .unwrap()
+        .ss;
     let crit = |v: &StateSpace| {
         let m = axis_margin(v, &pilot, &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
         (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap())
