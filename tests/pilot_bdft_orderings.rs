@@ -33,14 +33,14 @@ fn peaks(name: String, sys: &StateSpace) -> Case {
     let fr = freq_response(sys, &freqs).expect("frequency response");
     let mut peak = [[0.0; 3]; 3];
     let mut at_hz = [[0.0; 3]; 3];
-    for o in 0..3 {
-        for i in 0..3 {
+    for (o, (prow, frow)) in peak.iter_mut().zip(at_hz.iter_mut()).enumerate() {
+        for (i, (p, at)) in prow.iter_mut().zip(frow.iter_mut()).enumerate() {
             for (k, f) in freqs.iter().enumerate() {
                 let v = fr.value(k, o, i).norm();
                 assert!(v.is_finite(), "{name}: {o},{i} at {f} Hz");
-                if v > peak[o][i] {
-                    peak[o][i] = v;
-                    at_hz[o][i] = *f;
+                if v > *p {
+                    *p = v;
+                    *at = *f;
                 }
             }
         }
@@ -97,8 +97,7 @@ fn collective_violations(cs: &[Case], input: usize) -> Vec<String> {
 fn cyclic_surge_sway_violations(cs: &[Case]) -> Vec<String> {
     let mut v = Vec::new();
     for c in cs {
-        for o in 1..3 {
-            let [x, y, _] = c.peak[o];
+        for (o, &[x, y, _]) in c.peak.iter().enumerate().skip(1) {
             if x / y > 3.0 || y / x > 3.0 {
                 v.push(format!(
                     "{}: {}: surge {x:.3e} vs sway {y:.3e} (ratio {:.2})",
@@ -116,8 +115,7 @@ fn cyclic_surge_sway_violations(cs: &[Case]) -> Vec<String> {
 fn cyclic_heave_violations(cs: &[Case]) -> Vec<String> {
     let mut v = Vec::new();
     for c in cs {
-        for o in 1..3 {
-            let [x, y, z] = c.peak[o];
+        for (o, &[x, y, z]) in c.peak.iter().enumerate().skip(1) {
             if z >= x.min(y) {
                 v.push(format!(
                     "{}: {}: heave {z:.3e} not below surge {x:.3e} and sway {y:.3e}",

@@ -82,12 +82,10 @@ fn stored_postural_calibration_is_reproduced_in_code() {
     assert_eq!(stored.settings, PosturalSettings::default());
     let fresh = calibrate_postural(&stored.settings).unwrap();
     let (a, b) = (stored.params.stiffnesses(), fresh.params.stiffnesses());
-    for i in 0..3 {
+    for (i, (x, y)) in a.iter().zip(&b).enumerate() {
         assert!(
-            (a[i] - b[i]).abs() <= 1e-3 * a[i].abs().max(1.0),
-            "group {i}: stored {} recomputed {}",
-            a[i],
-            b[i]
+            (x - y).abs() <= 1e-3 * x.abs().max(1.0),
+            "group {i}: stored {x} recomputed {y}"
         );
     }
     assert!((stored.params.damping_time_s / fresh.params.damping_time_s - 1.0).abs() < 1e-3);
@@ -144,11 +142,8 @@ fn support_stiffness_is_symmetric_psd_and_adds_to_the_passive() {
             .frequencies_hz
     };
     let (f0, f1, f2) = (f(Seat::None), f(Seat::Upright), f(Seat::Cockpit));
-    for i in 0..10 {
-        assert!(
-            f1[i] >= f0[i] * (1.0 - 1e-9) && f2[i] >= f1[i] * (1.0 - 1e-9),
-            "mode {i}"
-        );
+    for (i, ((a, b), c)) in f0.iter().zip(&f1).zip(&f2).take(10).enumerate() {
+        assert!(*b >= a * (1.0 - 1e-9) && *c >= b * (1.0 - 1e-9), "mode {i}");
     }
 }
 
