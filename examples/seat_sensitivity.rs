@@ -16,7 +16,9 @@ use biopilot::pilot::torso::calibrate::stored_calibration;
 use biopilot::pilot::torso::support::postural::calibration_model;
 use biopilot::pilot::torso::*;
 
-fn row(tag: &str, seat: Seat, p: &SupportParams) -> Result<String, Box<dyn std::error::Error>> {
+type Res<T> = std::result::Result<T, Box<dyn std::error::Error>>;
+
+fn row(tag: &str, seat: Seat, p: &SupportParams) -> Res<String> {
     // Torso modes (the measurement model of the postural calibration).
     let (sm, ss) = calibration_model()?;
     let ma = modal_analysis_on(&sm, &ss, &Support::build(&sm, seat, p)?)?;
@@ -69,7 +71,7 @@ fn row(tag: &str, seat: Seat, p: &SupportParams) -> Result<String, Box<dyn std::
     ))
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Res<()> {
     let base = SupportParams::stored()?;
     println!("| case | first sagittal [Hz] | principal vertical [Hz] (m_z) | heave -> collective peak [rad/(m/s²)] | surge/heave | sway/heave | collective critical gearing |");
     println!("|---|---|---|---|---|---|---|");
