@@ -1,7 +1,8 @@
 //! Rotating-blade frequencies against the analytic values of a rigid
-//! articulated blade with hinge offset e on a fixed hub (no aerodynamics,
-//! no gravity): flap nu_beta^2 = 1 + e S/I (+ K_beta/(I Omega^2)),
-//! lag nu_zeta^2 = e S/I; lag damper decay rate sigma = C_zeta / (2 I).
+//! articulated blade on a fixed hub turning at constant speed (no aerodynamics,
+//! no gravity): flap nu_beta^2 = 1 + e S/I (+ K_beta/(I Omega^2)) about the flap
+//! hinge, lag nu_zeta^2 = e_lag S_lag/I_lag about the lag hinge (moments moved
+//! inboard over the link); lag damper decay rate sigma = C_zeta / (2 I_lag).
 use biopilot::vehicle::*;
 
 fn vacuum() -> Params {
@@ -18,6 +19,8 @@ fn run(p: Params, idx: fn(&layout::Layout) -> usize, x0: f64, t_end: f64, dt: f6
     m.hold_airframe = true;
     let l = *m.layout();
     let mut x = vec![0.0; l.len];
+    x[l.rotor_speed()] = m.params().rotor.omega;
+    x[l.engine_speed()] = m.params().rotor.omega;
     x[idx(&l)] = x0;
     let mut rk = Rk4::new(l.len);
     let n = (t_end / dt) as usize;
@@ -56,9 +59,8 @@ fn flap_frequency_matches_hinge_offset_theory() {
         (f / expect - 1.0).abs() < 2e-3,
         "flap {f} Hz vs {expect} Hz"
     );
-    // Padfield's centre-spring equivalent for the Puma: lambda_beta^2 = 1 + K/(I Omega^2).
-    let pad = 1.0 + 48149.0 / (1280.0 * om * om);
-    assert!((Params::default().flap_frequency_ratio_sq() - pad).abs() < 1e-9);
+    // The research Puma's blade (M1): 1.030 /rev.
+    assert!((Params::default().flap_frequency_ratio_sq().sqrt() - 1.030).abs() < 1e-3);
 }
 
 #[test]
@@ -74,7 +76,7 @@ fn lag_frequency_and_damper_decay_match_theory() {
 
     // With the damper: envelope decays as exp(-C t / (2 I)).
     let p = vacuum();
-    let sigma = p.rotor.lag_damper / (2.0 * p.rotor.blade_inertia);
+    let sigma = p.rotor.lag_damper / (2.0 * p.lag_hinge_moments().1);
     let y = run(p, |l| l.zeta(0), 0.01, 3.0, 1e-3);
     let peaks: Vec<(usize, f64)> = (1..y.len() - 1)
         .filter(|&k| y[k] > y[k - 1] && y[k] >= y[k + 1] && y[k] > 0.0)

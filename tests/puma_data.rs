@@ -54,15 +54,6 @@ fn copied_configuration_matches_puma_config_csv() {
         (r.twist, value(&c, "main_rotor", "linear_twist")),
         (r.lift_slope, value(&c, "main_rotor", "lift_curve_slope")),
         (r.cd[0], value(&c, "main_rotor", "profile_drag_cd0_cd1_cd2")),
-        (
-            r.blade_inertia,
-            value(&c, "main_rotor", "blade_flap_inertia_about_hinge"),
-        ),
-        (r.blade_mass, value(&c, "main_rotor", "blade_mass")),
-        (
-            r.blade_cg_from_hinge,
-            value(&c, "main_rotor", "blade_cg_from_hinge"),
-        ),
         (t.radius, value(&c, "tail_rotor", "radius")),
         (t.blades as f64, value(&c, "tail_rotor", "blades")),
         (t.chord, value(&c, "tail_rotor", "chord")),
@@ -83,14 +74,67 @@ fn copied_configuration_matches_puma_config_csv() {
             "check {i}: code {code} vs file {file}"
         );
     }
-    // Derived: solidity and Lock number as listed.
+    // Derived: solidity as listed (the Lock number differs: the blade is M1's).
     assert!((p.solidity() - value(&c, "main_rotor", "solidity")).abs() < 1e-4);
-    assert!((p.lock_number() - value(&c, "main_rotor", "lock_number")).abs() < 0.01);
-    // Hinge offset derived from the equivalent spring.
-    let k = value(&c, "main_rotor", "equivalent_flap_hinge_spring");
-    assert!(
-        (r.hinge_offset * r.omega.powi(2) * r.blade_mass * r.blade_cg_from_hinge - k).abs() < 1e-6
-    );
+}
+
+/// M1's value of `quantity` in data/puma/mbdyn_as330.csv (first number of the field).
+fn m1(rows: &[Vec<String>], quantity: &str) -> f64 {
+    let r = rows
+        .iter()
+        .find(|r| r[0] == quantity)
+        .unwrap_or_else(|| panic!("{quantity}"));
+    r[1].split_whitespace().next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn research_puma_blade_matches_mbdyn_as330_csv_and_its_mass_table() {
+    let c = rows("data/puma/mbdyn_as330.csv");
+    let p = Params::default();
+    let r = &p.rotor;
+    assert_eq!(r.hinge_offset, m1(&c, "flap hinge radial position"));
+    assert_eq!(r.lag_hinge_offset, m1(&c, "lag hinge radial position"));
+    assert_eq!(r.lag_damper, m1(&c, "lag damper"));
+    assert_eq!(r.blade_mass, m1(&c, "blade mass outboard of r = 0.28 m"));
+    let s = r.blade_mass * r.blade_cg_from_hinge;
+    assert!((s - m1(&c, "blade first mass moment about the flap hinge")).abs() < 1e-9);
+    assert_eq!(r.blade_inertia, m1(&c, "blade inertia about the flap hinge"));
+    let root = m1(&c, "blade root cut-out") / m1(&c, "main rotor radius (standard blade)");
+    assert!((r.root_cutout - root).abs() < 1e-12);
+    assert_eq!(r.rotation, biopilot::vehicle::RotationSense::Clockwise);
+    // The mass table integrated from 0.28 m outward, about the flap hinge (piecewise linear).
+    let t: Vec<(f64, f64)> = std::fs::read_to_string("data/puma/blade_mass_table.csv")
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('r'))
+        .map(|l| {
+            let mut f = l.split(',').map(|v| v.trim().parse::<f64>().unwrap());
+            (f.next().unwrap(), f.next().unwrap())
+        })
+        .collect();
+    let (mut m, mut s1, mut i2) = (0.0, 0.0, 0.0);
+    for w in t.windows(2) {
+        let ((r0, m0), (r1, mm1)) = (w[0], w[1]);
+        let n = 200;
+        for k in 0..n {
+            let a = r0 + (r1 - r0) * (k as f64 + 0.5) / n as f64;
+            let mu = m0 + (mm1 - m0) * (k as f64 + 0.5) / n as f64;
+            let dm = mu * (r1 - r0) / n as f64;
+            let x = a - r.hinge_offset;
+            m += dm;
+            s1 += dm * x;
+            i2 += dm * x * x;
+        }
+    }
+    assert!((m / r.blade_mass - 1.0).abs() < 2e-3, "mass {m}");
+    assert!((s1 / s - 1.0).abs() < 2e-3, "first moment {s1}");
+    assert!((i2 / r.blade_inertia - 1.0).abs() < 2e-3, "inertia {i2}");
+    // Lag frequency and damping ratio as M1 derives them.
+    assert!((p.lag_frequency_ratio_sq().sqrt() - 0.2376).abs() < 2e-4);
+    let (_, il) = p.lag_hinge_moments();
+    let zeta = r.lag_damper / (2.0 * il * p.lag_frequency_ratio_sq().sqrt() * r.omega);
+    eprintln!("lag damping ratio at Omega = {}: {zeta}", r.omega);
+    assert!((p.rotor_polar_inertia() - r.hub_inertia - m1(&c, "rotor polar inertia (4 blades only)")).abs() < 2.0);
 }
 
 #[test]
@@ -121,10 +165,16 @@ fn assumed_values_match_assumptions_csv() {
     let a = rows("data/puma/assumptions.csv");
     let p = Params::default();
     let r = &p.rotor;
-    assert!((value(&a, "main_rotor", "hinge_offset") - r.hinge_offset).abs() < 1e-4);
-    assert_eq!(value(&a, "main_rotor", "lag_damper"), r.lag_damper);
-    assert_eq!(value(&a, "main_rotor", "root_cutout"), r.root_cutout);
+    assert_eq!(value(&a, "main_rotor", "hub_polar_inertia"), r.hub_inertia);
     assert_eq!(value(&a, "main_rotor", "tip_loss_factor_B"), r.tip_loss_b);
+    assert_eq!(value(&a, "drive", "engine_side_inertia"), p.drive.engine_inertia);
+    assert_eq!(value(&a, "drive", "tail_rotor_inertia"), p.drive.tail_rotor_inertia);
+    assert!((value(&a, "drive", "torsion_mode") - p.drive_torsion_hz()).abs() < 1e-9);
+    assert!((value(&a, "engine", "max_power") - 1e-3 * p.engine.max_torque * r.omega).abs() < 1e-6);
+    assert_eq!(value(&a, "engine", "droop"), p.engine.droop);
+    assert_eq!(value(&a, "engine", "tau_fuel"), p.engine.tau_fuel);
+    assert_eq!(value(&a, "engine", "tau_lead"), p.engine.tau_lead);
+    assert_eq!(value(&a, "engine", "tau_lag"), p.engine.tau_lag);
     assert!((value(&a, "main_rotor", "stall_angle").to_radians() - r.stall_angle).abs() < 1e-12);
     assert_eq!(value(&a, "servo", "natural_frequency"), p.servo[0].freq_hz);
     assert_eq!(

@@ -1,6 +1,7 @@
-//! Conservation check: with aerodynamics, dampers and rotor speed off, the
-//! free airframe (rigid + elastic modes) carrying four hinged blades under
-//! gravity is conservative, so the total mechanical energy must stay constant.
+//! Conservation check: with aerodynamics, dampers and engines off, the free
+//! airframe (rigid + elastic modes) carrying four hinged blades on a free-turning
+//! hub, an elastic shaft and the gearbox side, under gravity, is conservative, so
+//! the total mechanical energy must stay constant.
 use biopilot::vehicle::*;
 
 #[test]
@@ -9,8 +10,9 @@ fn free_system_conserves_energy() {
         aerodynamics: false,
         ..Params::default()
     };
-    p.rotor.omega = 0.0;
     p.rotor.lag_damper = 0.0;
+    p.drive.shaft_damping = 0.0;
+    p.engine.enabled = false;
     for m in &mut p.airframe.modes {
         m.damping_ratio = 0.0;
     }
@@ -28,6 +30,10 @@ fn free_system_conserves_energy() {
         x[l.zeta_dot(i)] = 0.3 - 0.1 * i as f64;
         x[l.beta_dot(i)] = -0.2 + 0.15 * i as f64;
     }
+    // Spinning rotor, twisted shaft, gearbox side at another speed.
+    x[l.rotor_speed()] = 3.0;
+    x[l.engine_speed()] = 2.5;
+    x[l.shaft_twist()] = 1e-3;
     for k in 0..l.n_modes {
         x[l.eta(k)] = 1e-3;
         x[l.eta_dot(k)] = 0.02 * (k as f64 - 3.0);

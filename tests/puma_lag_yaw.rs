@@ -1,8 +1,8 @@
-//! The hover model's collective -> seat sway path (docs/puma.md, "Collective -> seat sway"):
-//! collective pitch changes the blade drag, the blades' collective lag mode reacts on the
-//! airframe in yaw (the rotor speed is held constant relative to the airframe: no drive
-//! train or engine), and the pilot's seat, 3.8 m ahead of the c.g., feels the yaw
-//! acceleration as sway. Independent checks: the lag mode frequencies against a hand
+//! The constant-speed model's collective -> seat sway path (docs/puma.md, "Collective ->
+//! seat sway"), kept as `drive.enabled = false` (the model before issue 14, with today's
+//! blade data): collective pitch changes the blade drag, the blades' collective lag mode
+//! reacts on the airframe in yaw (the rotor speed held constant relative to the airframe),
+//! and the pilot's seat, 3.8 m ahead of the c.g., feels the yaw acceleration as sway. Independent checks: the lag mode frequencies against a hand
 //! two-degree-of-freedom model (blades' collective lag + airframe rotation about the shaft),
 //! the seat's lever arm in the outputs (a REP 103 frame/sign check), the nonlinear model's
 //! time response against the linearization, and the path's removal when the airframe
@@ -12,6 +12,13 @@ use std::sync::OnceLock;
 
 use biopilot::lti::{freq_response, poles, StateSpace};
 use biopilot::vehicle::*;
+
+/// The default vehicle with its rotor speed held (no drive-train or engine dynamics).
+fn constant_speed() -> Params {
+    let mut p = Params::default();
+    p.drive.enabled = false;
+    p
+}
 
 struct Case {
     params: Params,
@@ -31,7 +38,7 @@ fn linearized(params: Params) -> Case {
 
 fn case() -> &'static Case {
     static C: OnceLock<Case> = OnceLock::new();
-    C.get_or_init(|| linearized(Params::default()))
+    C.get_or_init(|| linearized(constant_speed()))
 }
 
 /// Hand model: collective lag zeta_0 (all blades together) and the free airframe's rotation
@@ -44,11 +51,9 @@ fn hand_lag_frequencies(p: &Params) -> (f64, f64) {
     let r = &p.rotor;
     let a = &p.airframe;
     let n = r.blades as f64;
-    let (e, s, i) = (
-        r.hinge_offset,
-        r.blade_mass * r.blade_cg_from_hinge,
-        r.blade_inertia,
-    );
+    // About the lag hinge (the flap-hinge moments moved inboard over the link).
+    let e = r.lag_hinge_offset;
+    let (s, i) = p.lag_hinge_moments();
     let k = nalgebra::Vector3::new(a.shaft_tilt.sin(), 0.0, -a.shaft_tilt.cos());
     let j = nalgebra::Matrix3::new(a.ixx, 0.0, -a.ixz, 0.0, a.iyy, 0.0, -a.ixz, 0.0, a.izz);
     let m_pp = 1.0 / k.dot(&(j.try_inverse().unwrap() * k));
@@ -216,7 +221,7 @@ fn the_sway_path_goes_through_airframe_yaw() {
     // (falls to the reactionless frequency) and the seat sway at 1.05 Hz nearly vanishes,
     // while the heave response is almost unchanged.
     let c = case();
-    let mut p = Params::default();
+    let mut p = constant_speed();
     p.airframe.izz *= 100.0;
     let stiff = linearized(p);
     let (coupled, reactionless) = hand_lag_frequencies(&stiff.params);
@@ -244,7 +249,7 @@ fn the_low_frequency_collective_coupling_needs_the_yaw_path() {
         let m = axis_margin(v, &pilot, &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
         (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap())
     };
-    let mut p = Params::default();
+    let mut p = constant_speed();
     p.airframe.izz *= 100.0;
     let (g0, f0) = crit(&case().lin);
     let (g1, f1) = crit(&linearized(p).lin);

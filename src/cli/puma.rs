@@ -17,6 +17,28 @@ pub enum PumaCommand {
     Linearize(LinearizeArgs),
     /// Run puma_node's core offline (lockstep semantics): seat accelerations per step
     Simulate(super::puma_simulate::SimulateArgs),
+    /// Quasi-static stability and control derivatives and the rigid-body modes
+    /// (fast states residualized; definitions in docs/puma.md)
+    Derivatives(DerivativesArgs),
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rotation {
+    /// Clockwise seen from above (the SA330)
+    Cw,
+    /// Anticlockwise seen from above (Padfield's convention; the mirror image)
+    Ccw,
+}
+
+#[derive(Args, Debug)]
+pub struct DerivativesArgs {
+    #[command(flatten)]
+    pub vehicle: VehicleArgs,
+    /// Reference azimuths averaged over one revolution in the linearization
+    #[arg(long, default_value_t = 8)]
+    pub azimuth_samples: usize,
+    #[command(flatten)]
+    pub json: JsonFlag,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -40,6 +62,13 @@ pub struct VehicleArgs {
     /// A large K removes the collective lag -> airframe yaw -> seat sway path (docs/puma.md)
     #[arg(long, default_value_t = 1.0, value_name = "K")]
     pub izz_scale: f64,
+    /// Sense of rotation of the main rotor seen from above (the model mirrors itself)
+    #[arg(long, value_enum, default_value_t = Rotation::Cw)]
+    pub rotation: Rotation,
+    /// Hold the rotor speed constant (no drive-train or engine dynamics: the model
+    /// before issue 14, for comparison)
+    #[arg(long)]
+    pub constant_rotor_speed: bool,
 }
 
 #[derive(Args, Debug)]
@@ -73,6 +102,10 @@ fn params(v: &VehicleArgs) -> Result<Params> {
         v.izz_scale
     );
     p.airframe.izz *= v.izz_scale;
+    if v.rotation == Rotation::Ccw {
+        p = p.mirrored();
+    }
+    p.drive.enabled = !v.constant_rotor_speed;
     p.validate()?;
     Ok(p)
 }
@@ -82,7 +115,59 @@ pub fn run(cmd: &PumaCommand) -> Result<()> {
         PumaCommand::Trim(a) => trim(a),
         PumaCommand::Linearize(a) => linearize(a),
         PumaCommand::Simulate(a) => super::puma_simulate::run(a),
+        PumaCommand::Derivatives(a) => derivatives(a),
     }
+}
+
+fn derivatives(a: &DerivativesArgs) -> Result<()> {
+    let p = params(&a.vehicle)?;
+    let t = vehicle::trim(a.vehicle.speed, &p)?;
+    let opt = LinearizeOptions {
+        azimuth_samples: a.azimuth_samples,
+        ..Default::default()
+    };
+    let d = vehicle::derivatives(&t, &p, &opt)?;
+    if a.json.json {
+        return print_json(&serde_json::to_value(&d)?);
+    }
+    println!(
+        "SA330 Puma quasi-static derivatives at {} kt, SCAS {} (body FRD axes, SI, rad)",
+        num(d.speed_kt),
+        if d.scas { "on" } else { "off" }
+    );
+    println!("method: {}", d.method);
+    println!("definitions: {}", d.inertia_note);
+    let rows = ["X", "Y", "Z", "L", "M", "N"];
+    let mut head = String::from("      ");
+    for s in d.states.iter().chain(d.controls.iter()) {
+        head += &format!("{s:>11}");
+    }
+    println!("{head}");
+    for (i, r) in rows.iter().enumerate() {
+        let mut line = format!("{r:<6}");
+        for v in d.textbook_a[i].iter().chain(d.textbook_b[i].iter()) {
+            line += &format!("{:>11.4e}", v);
+        }
+        println!("{line}");
+    }
+    let j = |m: &[[f64; 3]; 3]| format!("Ixx {:.0}, Iyy {:.0}, Izz {:.0}, Ixz {:.0}", m[0][0], m[1][1], m[2][2], -m[0][2]);
+    println!("inertia the model accelerates  {}", j(&d.model_inertia));
+    println!("aircraft (H1, divides L M N)    {}", j(&d.aircraft_inertia));
+    println!("airframe's own (explicit blades) {}", j(&d.airframe_own_inertia));
+    println!(
+        "steady rates: roll {:.4} rad/s per rad theta_1c, pitch {:.4} per rad theta_1s, yaw {:.4} per rad theta_0T",
+        d.steady_roll_rate_per_lateral_cyclic,
+        d.steady_pitch_rate_per_longitudinal_cyclic,
+        d.steady_yaw_rate_per_tail_pitch
+    );
+    println!("rigid-body modes (residualized model):");
+    for m in &d.modes {
+        println!(
+            "  {:<46} {:>9.4} {:+9.4}i 1/s  {:>7.4} Hz  damping {:>7.3}  ({}, {})",
+            m.name, m.re, m.im, m.freq_hz, m.damping, m.dominant[0], m.dominant[1]
+        );
+    }
+    Ok(())
 }
 
 fn trim(a: &TrimArgs) -> Result<()> {
@@ -130,6 +215,26 @@ fn trim(a: &TrimArgs) -> Result<()> {
         deg(t.flapping.beta_1c),
         deg(t.flapping.beta_1s),
         deg(t.flapping.zeta_0)
+    );
+    let d = &t.drive;
+    println!(
+        "drive      rotor speed {} rad/s ({} rpm){}, engine torque {} N m ({} % of max), engine power {} kW",
+        num(d.rotor_speed),
+        num(d.rotor_rpm),
+        if d.rotor_speed_free { "" } else { " held" },
+        num(d.engine_torque_nm),
+        num(100.0 * d.engine_torque_fraction),
+        num(d.engine_power_kw)
+    );
+    println!(
+        "           main rotor {} N m / {} kW, tail rotor {} N m / {} kW at {} rad/s; governor speed select {} rad/s (droop gain {} N m s/rad)",
+        num(d.main_rotor_torque_nm),
+        num(d.main_rotor_power_kw),
+        num(d.tail_rotor_torque_nm),
+        num(d.tail_rotor_power_kw),
+        num(d.tail_rotor_speed),
+        num(d.governor_speed_select),
+        num(d.droop_gain)
     );
     println!(
         "residual   {} (m/s^2 norm) after {} Newton iterations",

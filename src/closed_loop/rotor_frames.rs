@@ -110,7 +110,7 @@ pub fn capture(
         let x = cl.vehicle_state();
         for i in 0..nb {
             poses.push(BladePose {
-                azimuth: cl.vehicle_model().azimuth(t, i).rem_euclid(TAU),
+                azimuth: cl.vehicle_model().azimuth(x, i).rem_euclid(TAU),
                 flap: x[l.beta(i)],
                 lag: x[l.zeta(i)],
             });
@@ -217,10 +217,11 @@ pub fn capture(
 
 impl RotorGeometry {
     /// Blade tip relative to the hub centre, body FRD, m: e e_r + (R - e) b with the
-    /// model's blade axis b (`BladeFrame`). Its height along the shaft is (R - e) sin(flap).
+    /// model's blade axis b (`BladeFrame`; `j_h` carries the sense of rotation). Its height
+    /// along the shaft is (R - e) sin(flap). (The 2 cm lag-flap link is not drawn.)
     pub fn tip(&self, b: &BladePose) -> [f64; 3] {
         let (k, i, j) = (self.k.into(), self.i_h.into(), self.j_h.into());
-        let f = BladeFrame::new(&i, &j, &k, b.azimuth, b.flap, b.lag, 0.0, 0.0);
+        let f = BladeFrame::new(&i, &j, &k, b.azimuth, b.flap, b.lag, 0.0, 0.0, 1.0);
         (self.hinge_offset * f.e_r + (self.radius - self.hinge_offset) * f.b).into()
     }
     /// The hinge relative to the hub centre, body FRD, m.

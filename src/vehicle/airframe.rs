@@ -6,8 +6,14 @@
 //! The source inertia (H1) is taken as the whole aircraft's with undeflected
 //! blades (assumption). The blades are modelled as separate bodies, so their
 //! mass and azimuth-averaged inertia (exact for N >= 3 equally spaced blades)
-//! are removed here; the rotor c.g. sits on the hub, hence the fuselage c.g.
-//! offset c_f = -(N m_b / m_f) r_hub keeps the total c.g. at the origin.
+//! are removed here, and so is the hub's polar inertia (a separate body turning
+//! with the rotor; its transverse inertia and mass stay with the fuselage); the
+//! rotor c.g. sits on the hub, hence the fuselage c.g. offset
+//! c_f = -(N m_b / m_f) r_hub keeps the total c.g. at the origin. The gearbox
+//! side of the drive train has no inertia of its own here: its referred inertia
+//! turns about the engines' and tail rotor's shafts at gear ratios of 4.8-80, so
+//! its coupling with the airframe's rotation is neglected (its physical mass and
+//! inertia are in H1's aircraft values).
 use nalgebra::{Matrix3, Vector3};
 
 use super::error::{check, Result};
@@ -32,10 +38,13 @@ pub struct Airframe {
     pub cg: Vector3<f64>,
     pub inertia: Matrix3<f64>,
     pub hub: Vector3<f64>,
-    /// Shaft axis (up), hub x axis (aft) and y axis (right), body components.
+    /// Shaft axis (up), hub x axis (aft) and y axis (psi = 90 deg: right for an
+    /// anticlockwise rotor, left for a clockwise one), body components.
     pub k: Vector3<f64>,
     pub i_h: Vector3<f64>,
     pub j_h: Vector3<f64>,
+    /// +1 anticlockwise, -1 clockwise seen from above.
+    pub sense: f64,
     pub modes: Vec<Mode>,
 }
 
@@ -55,13 +64,15 @@ impl Airframe {
         let g = a.shaft_tilt;
         let k = Vector3::new(g.sin(), 0.0, -g.cos());
         let i_h = Vector3::new(-g.cos(), 0.0, -g.sin());
-        let j_h = k.cross(&i_h);
-        // Rotor about the hub: polar N (m e^2 + 2 e S + I), in-plane half of it.
+        let sense = r.rotation.sign();
+        let j_h = sense * k.cross(&i_h);
+        // Blades about the hub: polar N (m e^2 + 2 e S + I) about the flap hinge at e,
+        // in-plane half of it; plus the hub's polar inertia.
         let e = r.hinge_offset;
         let s = r.blade_mass * r.blade_cg_from_hinge;
         let ip = nb * (r.blade_mass * e * e + 2.0 * e * s + r.blade_inertia);
-        let j_rotor_hub =
-            ip * k * k.transpose() + 0.5 * ip * (i_h * i_h.transpose() + j_h * j_h.transpose());
+        let j_rotor_hub = (ip + r.hub_inertia) * k * k.transpose()
+            + 0.5 * ip * (i_h * i_h.transpose() + j_h * j_h.transpose());
         let j_rotor =
             j_rotor_hub + m_r * (hub.norm_squared() * Matrix3::identity() - hub * hub.transpose());
         let j_total = Matrix3::new(a.ixx, 0.0, -a.ixz, 0.0, a.iyy, 0.0, -a.ixz, 0.0, a.izz);
@@ -94,6 +105,7 @@ impl Airframe {
             k,
             i_h,
             j_h,
+            sense,
             modes,
         })
     }

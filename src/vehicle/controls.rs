@@ -3,9 +3,11 @@
 //! command = trim + G (.) S (.) inceptor + SCAS, with G the gearing ratio per
 //! axis (nominal 1: 1 rad of inceptor rotation = 1 rad of blade pitch) and S
 //! the sign map of the assumed conventions: collective up raises theta_0;
-//! cyclic forward tilts the disc forward (theta_1s < 0; psi from aft,
-//! anticlockwise rotation); cyclic right tilts it right (theta_1c < 0);
-//! right pedal yaws the nose right (less tail-rotor thrust to the right).
+//! cyclic forward tilts the disc forward (theta_1s < 0; psi from aft in the
+//! sense of rotation, either sense); cyclic right tilts it right (theta_1c < 0
+//! anticlockwise, > 0 clockwise, where psi = 90 deg is on the left); right pedal
+//! yaws the nose right (less tail-rotor thrust to the right, anticlockwise; more
+//! thrust to the left, clockwise).
 use serde::{Deserialize, Serialize};
 
 /// Inceptor rotations, rad: the linear model's inputs, in this order.
@@ -59,7 +61,13 @@ impl Swashplate {
     }
 }
 
+/// Signs for an anticlockwise rotor; lateral and pedal flip with the sense.
 pub const SIGN: [f64; 4] = [1.0, -1.0, -1.0, -1.0];
+
+/// The sign map for rotation sense `sense` (+1 anticlockwise, -1 clockwise).
+pub fn signs(sense: f64) -> [f64; 4] {
+    [SIGN[0], SIGN[1], sense * SIGN[2], sense * SIGN[3]]
+}
 
 /// Servo commands from trim, pilot inceptors, gearing and SCAS increments.
 pub fn commands(
@@ -67,8 +75,10 @@ pub fn commands(
     pilot: &Inceptors,
     gearing: &[f64; 4],
     scas: &[f64; 4],
+    sense: f64,
 ) -> [f64; 4] {
     let t = trim.to_array();
     let u = pilot.to_array();
-    std::array::from_fn(|k| t[k] + gearing[k] * SIGN[k] * u[k] + scas[k])
+    let sg = signs(sense);
+    std::array::from_fn(|k| t[k] + gearing[k] * sg[k] * u[k] + scas[k])
 }

@@ -23,7 +23,7 @@ use super::error::{Result, VehicleError};
 use super::inflow::{self, InflowInput};
 use super::layout::{Layout, P, PHI, POS, U};
 use super::params::{Params, G};
-use super::rotor::{blade_aero, BladeAeroInput, BladeFrame, Stations, V3};
+use super::rotor::{blade_aero, flap_hinge, BladeAeroInput, BladeFrame, Stations, V3};
 use super::{fuselage, scas, servo, tail_rotor};
 
 /// Quantities computed alongside the state derivative.
@@ -38,12 +38,27 @@ pub struct Outputs {
     /// Main-rotor thrust along the shaft, N, and C_T.
     pub thrust: f64,
     pub ct: f64,
-    /// Tail-rotor thrust, N (+ right).
+    /// Tail-rotor thrust along its disc axis, N (+ right anticlockwise, + left clockwise).
     pub tail_thrust: f64,
-    /// Main-rotor aerodynamic torque about the shaft, N m (power / Omega).
+    /// Main-rotor aerodynamic torque about the shaft, resisting rotation, N m.
     pub torque: f64,
     /// Servo commands (theta_0, theta_1s, theta_1c, theta_tail), rad.
     pub commands: [f64; 4],
+    /// Rotor speed relative to the airframe, rad/s, and the tail rotor's.
+    pub rotor_speed: f64,
+    pub tail_rotor_speed: f64,
+    /// Engine torque (referred to the rotor), shaft torque (rotor side of the
+    /// drive-train spring and damper) and tail-rotor aerodynamic torque, N m.
+    pub engine_torque: f64,
+    pub shaft_torque: f64,
+    pub tail_torque: f64,
+    /// Power balance, W: of the aerodynamic forces on the main-rotor blades (< 0
+    /// when they absorb power), delivered by the engines, taken by the tail rotor's
+    /// drive, and dissipated in the lag dampers, the shaft damper and the modes.
+    pub blade_aero_power: f64,
+    pub engine_power: f64,
+    pub tail_drive_power: f64,
+    pub dissipation: f64,
 }
 
 struct Workspace {
@@ -66,8 +81,12 @@ pub struct Model {
     foil: Airfoil,
     /// Trim swashplate; pilot inceptors are perturbations about it.
     pub trim: Swashplate,
-    /// Hold rigid and elastic airframe states (rotor-only integration, trim).
+    /// Hold rigid and elastic airframe states (rotor-only integration, trim), and
+    /// with them the drive train and engine (constant rotor speed) unless `free_drive`.
     pub hold_airframe: bool,
+    /// With `hold_airframe`: let the rotor speed, drive train and engine move
+    /// (a rotor on a fixed airframe, e.g. a spin-down).
+    pub free_drive: bool,
     /// Multiplies the lag damper; > 1 only while trim settles the slow lag mode.
     pub lag_damper_scale: f64,
     ws: Workspace,
@@ -121,9 +140,12 @@ impl Model {
             cd: params.rotor.cd,
             stall: params.rotor.stall_angle,
         };
-        let nf = 6 + layout.n_modes;
+        // Fixed unknowns: airframe (6), modes, and with the drive train the rotor's
+        // and the gearbox side's speed accelerations.
+        let nd = if params.drive.enabled { 2 } else { 0 };
+        let nf = 6 + layout.n_modes + nd;
         let nz = nf + 2 * layout.n_blades;
-        let nb = 2 * layout.n_blades;
+        let nb = 2 * layout.n_blades + nd;
         let ws = Workspace {
             nf,
             nz,
@@ -142,6 +164,7 @@ impl Model {
             foil,
             trim: Swashplate::default(),
             hold_airframe: false,
+            free_drive: false,
             lag_damper_scale: 1.0,
             ws,
             out: Outputs::default(),
@@ -158,9 +181,26 @@ impl Model {
         &self.af
     }
 
-    /// Azimuth of blade `i` at time `t` (rad, from aft, anticlockwise from above).
-    pub fn azimuth(&self, t: f64, i: usize) -> f64 {
-        self.params.rotor.omega * t + 2.0 * PI * i as f64 / self.layout.n_blades as f64
+    /// Azimuth of blade `i` in state `x` (rad, from aft, in the sense of rotation).
+    pub fn azimuth(&self, x: &[f64], i: usize) -> f64 {
+        x[self.layout.azimuth()] + 2.0 * PI * i as f64 / self.layout.n_blades as f64
+    }
+
+    /// Whether the drive-train and engine states are frozen in this evaluation.
+    fn drive_held(&self) -> bool {
+        !self.params.drive.enabled || (self.hold_airframe && !self.free_drive)
+    }
+
+    /// Engine torque (referred to the rotor) of the governor states: lead-lag
+    /// output q + (tau_e2/tau_e3)(w - q), limited to 0..max (the freewheel).
+    pub fn engine_torque(&self, x: &[f64]) -> f64 {
+        let e = &self.params.engine;
+        if !e.enabled {
+            return 0.0;
+        }
+        let l = &self.layout;
+        let (w, q) = (x[l.fuel()], x[l.engine_torque()]);
+        (q + e.tau_lead / e.tau_lag * (w - q)).clamp(0.0, e.max_torque)
     }
 
     fn gravity(&self, x: &[f64]) -> V3 {
@@ -185,28 +225,35 @@ impl Model {
     }
 
     /// State derivative `dx` at time `t` for pilot inceptors `pilot`; fills `self.out`.
-    /// Allocation-free.
+    /// Allocation-free. (Nothing depends on `t`: the rotor azimuth is a state.)
     pub fn derivative(
         &mut self,
-        t: f64,
+        _t: f64,
         x: &[f64],
         pilot: &Inceptors,
         dx: &mut [f64],
     ) -> Result<()> {
         let l = self.layout;
+        let drive_held = self.drive_held();
+        let q_engine = self.engine_torque(x);
         let p = &self.params;
         let r = &p.rotor;
         let af = &self.af;
+        let sense = af.sense;
         let (nf, nz) = (self.ws.nf, self.ws.nz);
+        let nfa = 6 + l.n_modes; // airframe and modes
+        let (c_r, c_e) = (nfa, nfa + 1); // drive columns (when enabled)
         let v = Vector3::new(x[U], x[U + 1], x[U + 2]);
         let w = Vector3::new(x[P], x[P + 1], x[P + 2]);
         let g = self.gravity(x);
         let rho = r.air_density;
         let aero = p.aerodynamics;
+        let omega = x[l.rotor_speed()];
+        let omega_e = x[l.engine_speed()];
 
         // Controls: SCAS on body rates, servos track the commands.
-        let sc = scas::commands(&p.scas, [w.x, w.y, w.z]);
-        let cmd = controls::commands(&self.trim, pilot, &p.gearing, &sc);
+        let sc = scas::commands(&p.scas, [w.x, w.y, w.z], sense);
+        let cmd = controls::commands(&self.trim, pilot, &p.gearing, &sc, sense);
         for ch in 0..4 {
             dx[l.servo_pos(ch)] = x[l.servo_rate(ch)];
             dx[l.servo_rate(ch)] = servo::acceleration(
@@ -218,15 +265,17 @@ impl Model {
         }
         let pitch = [x[l.servo_pos(0)], x[l.servo_pos(1)], x[l.servo_pos(2)]];
 
-        // Hub kinematics.
+        // Hub kinematics: the rotating frame turns at sense * Omega about k.
         let (hd, hv, hw) = self.hub_elastic(x);
         let r_h = af.hub + hd;
         let k = af.k;
+        let spin = sense * omega * k;
         let v_h = v + w.cross(&r_h) + hv;
-        let ww = w + r.omega * k + hw;
+        let ww = w + spin + hw;
         let a_h0 = w.cross(&v) + w.cross(&w.cross(&r_h)) + 2.0 * w.cross(&hv);
-        let alpha0 = w.cross(&(r.omega * k + hw));
-        let vtip = r.omega * r.radius;
+        let alpha0 = w.cross(&(spin + hw));
+        // Normalizing tip speed (floored so a stopped rotor stays finite).
+        let vtip = (omega.abs() * r.radius).max(1e-3);
         let lambda = [x[l.inflow], x[l.inflow + 1], x[l.inflow + 2]];
 
         let ws = &mut self.ws;
@@ -240,29 +289,35 @@ impl Model {
             } else if c < 6 {
                 let ej = V3::ith(c - 3, 1.0);
                 (ej.cross(&r_h), ej)
-            } else {
+            } else if c < nfa {
                 let m = &af.modes[c - 6];
                 (m.hub, m.hub_rot)
+            } else if c == c_r {
+                (V3::zeros(), sense * k)
+            } else {
+                (V3::zeros(), V3::zeros())
             };
             ws.t[c] = gh;
             ws.r[c] = ga;
         }
         let mut m_hub = Matrix6::<f64>::zeros();
         let mut w_hub = Vector6::<f64>::zeros();
-        let (m_b, s_b, i_b, e) = (
+        let (m_b, s_b, i_b, e_l) = (
             r.blade_mass,
             r.blade_mass * r.blade_cg_from_hinge,
             r.blade_inertia,
-            r.hinge_offset,
+            r.lag_hinge_offset,
         );
-        let (mut thrust, mut mom_s, mut mom_c, mut torque) = (0.0, 0.0, 0.0, 0.0);
+        let d_link = r.hinge_offset - r.lag_hinge_offset;
+        let (mut thrust, mut mom_s, mut mom_c, mut moment_k) = (0.0, 0.0, 0.0, 0.0);
+        let (mut blade_power, mut lag_dissipation) = (0.0, 0.0);
         for i in 0..l.n_blades {
-            let psi = r.omega * t + 2.0 * PI * i as f64 / l.n_blades as f64;
+            let psi = x[l.azimuth()] + 2.0 * PI * i as f64 / l.n_blades as f64;
             let (beta, zeta) = (x[l.beta(i)], x[l.zeta(i)]);
             let (bd, zd) = (x[l.beta_dot(i)], x[l.zeta_dot(i)]);
-            let fr = BladeFrame::new(&af.i_h, &af.j_h, &k, psi, beta, zeta, bd, zd);
-            let rho_v = e * fr.e_r;
-            let v_p = v_h + ww.cross(&rho_v);
+            let fr = BladeFrame::new(&af.i_h, &af.j_h, &k, psi, beta, zeta, bd, zd, sense);
+            let (rho_v, rho_rel, rho_quad) = flap_hinge(&fr, e_l, d_link, zd);
+            let v_p = v_h + ww.cross(&rho_v) + rho_rel;
             let b = fr.b;
             let lag0 = l.lag(i, 0, 0);
             let nl = 2 * l.n_elements;
@@ -286,16 +341,21 @@ impl Model {
             thrust += ba.thrust;
             mom_s += ba.moment_s;
             mom_c += ba.moment_c;
-            // Torque about the shaft from the hub centre (aero only).
-            torque -= (rho_v.cross(&ba.force) + ba.moment_hinge).dot(&k);
+            blade_power += ba.power;
+            // Aerodynamic moment about the shaft from the hub centre.
+            moment_k += (rho_v.cross(&ba.force) + ba.moment_hinge).dot(&k);
 
-            let a0 = a_h0 + alpha0.cross(&rho_v) + ww.cross(&ww.cross(&rho_v));
+            let a0 = a_h0
+                + alpha0.cross(&rho_v)
+                + ww.cross(&ww.cross(&rho_v))
+                + 2.0 * ww.cross(&rho_rel)
+                + rho_quad;
             let a1 =
                 alpha0.cross(&b) + ww.cross(&ww.cross(&b)) + 2.0 * ww.cross(&fr.b_rel) + fr.b_quad;
             let f_w = ba.force + m_b * g - (m_b * a0 + s_b * a1);
             let m_w = ba.moment_hinge + s_b * b.cross(&g) - b.cross(&(s_b * a0 + i_b * a1));
 
-            // Blade inertia about the hinge in (hinge acceleration, angular
+            // Blade inertia about the flap hinge in (hinge acceleration, angular
             // acceleration) coordinates, moved to the hub with T = [[1, -[rho]x], [0, 1]].
             let sb = s_b * skew(&b);
             let mut mb = Matrix6::zeros();
@@ -310,26 +370,37 @@ impl Model {
             m_hub += tb.transpose() * mb * tb;
             let wb = Vector6::new(f_w.x, f_w.y, f_w.z, m_w.x, m_w.y, m_w.z);
             w_hub += tb.transpose() * wb;
-            // This blade's beta and zeta columns: angular accelerations b x b_j.
+            // This blade's beta and zeta columns: flap-hinge acceleration (the lag
+            // link swings the flap hinge) and angular acceleration b x b_j.
+            let tr = [V3::zeros(), d_link * fr.a_zeta];
             let om = [b.cross(&fr.b_beta), b.cross(&fr.b_zeta)];
-            for (j, o) in om.iter().enumerate() {
-                let pj = mb * Vector6::new(0.0, 0.0, 0.0, o.x, o.y, o.z);
+            for j in 0..2 {
+                let (t, o) = (tr[j], om[j]);
+                let pj = mb * Vector6::new(t.x, t.y, t.z, o.x, o.y, o.z);
                 let ph = tb.transpose() * pj;
+                let (pj_t, pj_r) = (
+                    V3::new(pj[0], pj[1], pj[2]),
+                    V3::new(pj[3], pj[4], pj[5]),
+                );
+                let (ph_t, ph_r) = (
+                    V3::new(ph[0], ph[1], ph[2]),
+                    V3::new(ph[3], ph[4], ph[5]),
+                );
                 let row = nf + 2 * i + j;
                 for c in 0..nf {
-                    ws.mass[row * nz + c] += ws.t[c].dot(&ph.fixed_rows::<3>(0).into_owned())
-                        + ws.r[c].dot(&ph.fixed_rows::<3>(3).into_owned());
+                    ws.mass[row * nz + c] += ws.t[c].dot(&ph_t) + ws.r[c].dot(&ph_r);
                 }
-                for (jj, o2) in om.iter().enumerate().take(j + 1) {
-                    ws.mass[row * nz + nf + 2 * i + jj] +=
-                        o2.dot(&pj.fixed_rows::<3>(3).into_owned());
+                for jj in 0..=j {
+                    ws.mass[row * nz + nf + 2 * i + jj] += tr[jj].dot(&pj_t) + om[jj].dot(&pj_r);
                 }
-                ws.rhs[row] += o.dot(&m_w);
+                ws.rhs[row] += t.dot(&f_w) + o.dot(&m_w);
             }
+            let c_lag = self.lag_damper_scale * r.lag_damper;
             ws.rhs[nf + 2 * i] -= r.flap_spring * beta;
-            ws.rhs[nf + 2 * i + 1] -=
-                r.lag_spring * zeta + self.lag_damper_scale * r.lag_damper * zd;
+            ws.rhs[nf + 2 * i + 1] -= r.lag_spring * zeta + c_lag * zd;
+            lag_dissipation += c_lag * zd * zd;
         }
+        let torque = -sense * moment_k;
 
         // Blades' inertia and wrenches at the hub, projected on the fixed unknowns.
         for c1 in 0..nf {
@@ -346,11 +417,36 @@ impl Model {
             ws.rhs[c1] += g1.dot(&w_hub);
         }
 
+        // Hub: a polar body turning with the rotating frame (angular velocity ww):
+        // I_hub k k^T, inertia force I_hub k (k . alpha0) + ww x (I_hub (k . ww) k).
+        if r.hub_inertia > 0.0 {
+            let h_k = r.hub_inertia * k.dot(&ww);
+            let f_in = r.hub_inertia * k.dot(&alpha0) * k + ww.cross(&(h_k * k));
+            for c1 in 0..nf {
+                let g1 = ws.r[c1].dot(&k);
+                if g1 == 0.0 {
+                    continue;
+                }
+                for c2 in c1..nf {
+                    ws.mass[c2 * nz + c1] += r.hub_inertia * g1 * ws.r[c2].dot(&k);
+                }
+                ws.rhs[c1] -= ws.r[c1].dot(&f_in);
+            }
+        }
+
+        // Drive train: shaft spring/damper between rotor and gearbox side, engine
+        // torque and the tail rotor's drive on the gearbox side (relative coordinates:
+        // the airframe takes these reactions through the rotor's equations).
+        let twist_rate = omega_e - omega;
+        let shaft = p.drive.shaft_stiffness * x[l.shaft_twist()] + p.drive.shaft_damping * twist_rate;
+        let gear = p.tail_gear_ratio();
+        let omega_t = gear * omega_e;
+        let (mut tail_thrust, mut tail_torque) = (0.0, 0.0);
+
         // Fuselage rigid body about the aircraft c.g.
         let (m_f, c_f, j_f) = (af.mass, af.cg, af.inertia);
         let mut f_ext = m_f * g;
         let mut m_ext = c_f.cross(&(m_f * g));
-        let mut tail = 0.0;
         if aero {
             let (ff, mf) = fuselage::loads(&p.fuselage, v, w, rho);
             f_ext += ff;
@@ -366,10 +462,13 @@ impl Model {
                 v_tr,
                 x[l.tail_inflow],
                 rho,
+                omega_t,
+                sense,
             );
-            tail = tr.thrust;
+            tail_thrust = tr.thrust;
+            tail_torque = tr.torque;
             dx[l.tail_inflow] = tr.lambda_rate;
-            let f_tr = Vector3::new(0.0, tr.thrust, 0.0);
+            let f_tr = Vector3::new(0.0, sense * tr.thrust, 0.0);
             f_ext += f_tr;
             m_ext += r_tr.cross(&f_tr);
             for (kk, m) in af.modes.iter().enumerate() {
@@ -377,6 +476,11 @@ impl Model {
             }
         } else {
             dx[l.tail_inflow] = 0.0;
+        }
+        if p.drive.enabled {
+            ws.rhs[c_r] += shaft;
+            ws.mass[c_e * nz + c_e] += p.gearbox_side_inertia();
+            ws.rhs[c_e] += q_engine - shaft - gear * tail_torque;
         }
         f_ext -= m_f * w.cross(&v) + m_f * w.cross(&w.cross(&c_f));
         m_ext -= w.cross(&(j_f * w)) + m_f * c_f.cross(&w.cross(&v));
@@ -391,20 +495,44 @@ impl Model {
                 ws.mass[(3 + a) * nz + 3 + bcol] += j_f[(a, bcol)];
             }
         }
+        let mut modal_dissipation = 0.0;
         for (kk, m) in af.modes.iter().enumerate() {
             let c = 6 + kk;
             ws.mass[c * nz + c] += m.mass;
             let (eta, etad) = (x[l.eta(kk)], x[l.eta_dot(kk)]);
-            ws.rhs[c] -= m.mass * (2.0 * m.zeta * m.omega * etad + m.omega * m.omega * eta);
+            let damping = m.mass * 2.0 * m.zeta * m.omega * etad;
+            ws.rhs[c] -= damping + m.mass * m.omega * m.omega * eta;
+            modal_dissipation += damping * etad;
         }
 
-        // Solve. With the airframe held, the blade block is solved separately.
-        let nbq = nz - nf;
-        if self.hold_airframe {
+        // Solve. With the airframe held, the blade block (and with a free drive
+        // the drive block) is solved separately; the full solve gives the free
+        // accelerations the held airframe would have if released.
+        if p.drive.enabled && drive_held {
+            // Rotor speed held: the drive columns become the constraint
+            // Omega_R_dot = Omega_E_dot = 0, whose reaction (the torque that keeps the
+            // speed) the airframe takes, as with a constant-speed rotor.
+            for c in [c_r, c_e] {
+                for j in 0..nz {
+                    ws.mass[c * nz + j] = 0.0;
+                    ws.mass[j * nz + c] = 0.0;
+                }
+                ws.mass[c * nz + c] = 1.0;
+                ws.rhs[c] = 0.0;
+            }
+        }
+        let held = self.hold_airframe;
+        let first = if held && p.drive.enabled && !drive_held {
+            nfa
+        } else {
+            nf
+        };
+        let nbq = nz - first;
+        if held {
             for a in 0..nbq {
-                ws.sub_rhs[a] = ws.rhs[nf + a];
+                ws.sub_rhs[a] = ws.rhs[first + a];
                 for bcol in 0..nbq {
-                    ws.sub[a * nbq + bcol] = ws.mass[(nf + a) * nz + nf + bcol];
+                    ws.sub[a * nbq + bcol] = ws.mass[(first + a) * nz + first + bcol];
                 }
             }
             if !cholesky_solve(&mut ws.sub, nbq, &mut ws.sub_rhs) {
@@ -417,17 +545,40 @@ impl Model {
             ));
         }
         let z = &ws.rhs;
-        let held = self.hold_airframe;
+        let acc = |idx: usize| {
+            if held {
+                ws.sub_rhs[idx - first]
+            } else {
+                z[idx]
+            }
+        };
         for i in 0..l.n_blades {
             dx[l.beta(i)] = x[l.beta_dot(i)];
             dx[l.zeta(i)] = x[l.zeta_dot(i)];
-            let (zb, zz) = if held {
-                (ws.sub_rhs[2 * i], ws.sub_rhs[2 * i + 1])
-            } else {
-                (z[nf + 2 * i], z[nf + 2 * i + 1])
-            };
-            dx[l.beta_dot(i)] = zb;
-            dx[l.zeta_dot(i)] = zz;
+            dx[l.beta_dot(i)] = acc(nf + 2 * i);
+            dx[l.zeta_dot(i)] = acc(nf + 2 * i + 1);
+        }
+        // Drive train and governor.
+        let e = &p.engine;
+        dx[l.azimuth()] = omega;
+        dx[l.speed_select()] = 0.0;
+        if drive_held {
+            for idx in [
+                l.rotor_speed(),
+                l.shaft_twist(),
+                l.engine_speed(),
+                l.fuel(),
+                l.engine_torque(),
+            ] {
+                dx[idx] = 0.0;
+            }
+        } else {
+            dx[l.rotor_speed()] = acc(c_r);
+            dx[l.engine_speed()] = acc(c_e);
+            dx[l.shaft_twist()] = twist_rate;
+            let k3 = e.k3(r.omega);
+            dx[l.fuel()] = (k3 * (x[l.speed_select()] - omega_e) - x[l.fuel()]) / e.tau_fuel;
+            dx[l.engine_torque()] = (x[l.fuel()] - x[l.engine_torque()]) / e.tau_lag;
         }
         let vdot = Vector3::new(z[0], z[1], z[2]);
         let wdot = Vector3::new(z[3], z[4], z[5]);
@@ -482,7 +633,7 @@ impl Model {
             cc: mom_c / (norm * r.radius),
         };
         let lr = if aero {
-            inflow::rates(r.inflow, lambda, &inp, r.omega)
+            inflow::rates(r.inflow, lambda, &inp, vtip / r.radius)
         } else {
             [0.0; 3]
         };
@@ -500,22 +651,38 @@ impl Model {
         };
         let pilot_sf = seat(V3::from(p.airframe.pilot_seat), &|m| m.pilot_seat);
         let copilot_sf = seat(V3::from(p.airframe.copilot_seat), &|m| m.copilot_seat);
+        let shaft_dissipation = if p.drive.enabled {
+            p.drive.shaft_damping * twist_rate * twist_rate
+        } else {
+            0.0
+        };
         self.out = Outputs {
             rigid_accel: [z[0], z[1], z[2], z[3], z[4], z[5]],
             pilot_specific_force: pilot_sf,
             copilot_specific_force: copilot_sf,
             thrust,
             ct,
-            tail_thrust: tail,
+            tail_thrust,
             torque,
             commands: cmd,
+            rotor_speed: omega,
+            tail_rotor_speed: omega_t,
+            engine_torque: q_engine,
+            shaft_torque: shaft,
+            tail_torque,
+            blade_aero_power: blade_power,
+            engine_power: q_engine * omega_e,
+            tail_drive_power: gear * tail_torque * omega_e,
+            dissipation: lag_dissipation + shaft_dissipation + modal_dissipation,
         };
         Ok(())
     }
 
-    /// Total mechanical energy (kinetic + gravity + modal strain + hinge
-    /// springs) relative to the air-fixed NED frame. Used by conservation tests.
-    pub fn energy(&self, t: f64, x: &[f64]) -> f64 {
+    /// Total mechanical energy (kinetic + gravity + modal strain + hinge and
+    /// shaft springs) relative to the air-fixed NED frame. The gearbox side counts
+    /// with its referred inertia and relative speed (see `airframe`). Used by the
+    /// conservation and power-balance tests.
+    pub fn energy(&self, _t: f64, x: &[f64]) -> f64 {
         let l = &self.layout;
         let p = &self.params;
         let r = &p.rotor;
@@ -539,11 +706,14 @@ impl Model {
         let (hd, hv, hw) = self.hub_elastic(x);
         let r_h = af.hub + hd;
         let v_h = v + w.cross(&r_h) + hv;
-        let ww = w + r.omega * af.k + hw;
+        let omega = x[l.rotor_speed()];
+        let ww = w + af.sense * omega * af.k + hw;
         let s_b = r.blade_mass * r.blade_cg_from_hinge;
+        let d_link = r.hinge_offset - r.lag_hinge_offset;
         for i in 0..l.n_blades {
-            let psi = self.azimuth(t, i);
+            let psi = self.azimuth(x, i);
             let (beta, zeta) = (x[l.beta(i)], x[l.zeta(i)]);
+            let zd = x[l.zeta_dot(i)];
             let fr = BladeFrame::new(
                 &af.i_h,
                 &af.j_h,
@@ -552,10 +722,11 @@ impl Model {
                 beta,
                 zeta,
                 x[l.beta_dot(i)],
-                x[l.zeta_dot(i)],
+                zd,
+                af.sense,
             );
-            let rho_v = r.hinge_offset * fr.e_r;
-            let v0 = v_h + ww.cross(&rho_v);
+            let (rho_v, rho_rel, _) = flap_hinge(&fr, r.lag_hinge_offset, d_link, zd);
+            let v0 = v_h + ww.cross(&rho_v) + rho_rel;
             let v1 = ww.cross(&fr.b) + fr.b_rel;
             e += 0.5
                 * (r.blade_mass * v0.dot(&v0)
@@ -563,6 +734,13 @@ impl Model {
                     + r.blade_inertia * v1.dot(&v1));
             e += 0.5 * (r.flap_spring * beta * beta + r.lag_spring * zeta * zeta);
             e -= gz * (r.blade_mass * (z0 + down(r_h + rho_v)) + s_b * down(fr.b));
+        }
+        e += 0.5 * r.hub_inertia * af.k.dot(&ww).powi(2);
+        if p.drive.enabled {
+            let oe = x[l.engine_speed()];
+            let tw = x[l.shaft_twist()];
+            e += 0.5 * p.gearbox_side_inertia() * oe * oe
+                + 0.5 * p.drive.shaft_stiffness * tw * tw;
         }
         e
     }

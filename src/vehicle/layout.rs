@@ -4,7 +4,9 @@
 //! eta then eta_dot, blades (beta_1..N, zeta_1..N, beta_dot_1..N,
 //! zeta_dot_1..N), unsteady-lift states (blade, element, lag 1/2), main-rotor
 //! inflow (lambda_0, lambda_s, lambda_c), tail-rotor inflow, servos
-//! (position then rate for collective, long., lat., tail).
+//! (position then rate for collective, long., lat., tail), drive train and
+//! engine (rotor azimuth, rotor speed, shaft twist, gearbox-side speed, fuel-flow
+//! torque, engine-torque lag state, governor speed select).
 use super::params::Params;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,8 +20,24 @@ pub struct Layout {
     pub inflow: usize,
     pub tail_inflow: usize,
     pub servo: usize,
+    /// First of the drive-train and engine states (see the `DRIVE_*` offsets).
+    pub drive: usize,
     pub len: usize,
 }
+
+/// Offsets from `Layout::drive`: blade 1's azimuth psi_R (rad, from aft in the sense of
+/// rotation) and the rotor speed Omega_R relative to the airframe (rad/s); the shaft
+/// twist delta = psi_E - psi_R and the gearbox-side speed Omega_E (referred to the
+/// rotor); the governor's fuel-flow torque w and engine-torque lag state q (N m); the
+/// speed select Omega_i (rad/s, the governor reference the trim sets; constant).
+pub const DRIVE_AZIMUTH: usize = 0;
+pub const DRIVE_ROTOR_SPEED: usize = 1;
+pub const DRIVE_TWIST: usize = 2;
+pub const DRIVE_ENGINE_SPEED: usize = 3;
+pub const DRIVE_FUEL: usize = 4;
+pub const DRIVE_TORQUE: usize = 5;
+pub const DRIVE_SPEED_SELECT: usize = 6;
+pub const DRIVE_STATES: usize = 7;
 
 pub const U: usize = 0;
 pub const P: usize = 3;
@@ -48,8 +66,30 @@ impl Layout {
             inflow,
             tail_inflow,
             servo,
-            len: servo + 8,
+            drive: servo + 8,
+            len: servo + 8 + DRIVE_STATES,
         }
+    }
+    pub fn azimuth(&self) -> usize {
+        self.drive + DRIVE_AZIMUTH
+    }
+    pub fn rotor_speed(&self) -> usize {
+        self.drive + DRIVE_ROTOR_SPEED
+    }
+    pub fn shaft_twist(&self) -> usize {
+        self.drive + DRIVE_TWIST
+    }
+    pub fn engine_speed(&self) -> usize {
+        self.drive + DRIVE_ENGINE_SPEED
+    }
+    pub fn fuel(&self) -> usize {
+        self.drive + DRIVE_FUEL
+    }
+    pub fn engine_torque(&self) -> usize {
+        self.drive + DRIVE_TORQUE
+    }
+    pub fn speed_select(&self) -> usize {
+        self.drive + DRIVE_SPEED_SELECT
     }
     pub fn eta(&self, k: usize) -> usize {
         self.modes + k
@@ -120,6 +160,18 @@ impl Layout {
         }
         if k == self.tail_inflow {
             return "lambda_tail".into();
+        }
+        if k >= self.drive {
+            return [
+                "rotor_azimuth",
+                "rotor_speed",
+                "shaft_twist",
+                "gearbox_speed",
+                "engine_fuel_torque",
+                "engine_torque_lag",
+                "governor_speed_select",
+            ][k - self.drive]
+                .into();
         }
         let j = k - self.servo;
         if j < 4 {

@@ -7,7 +7,11 @@
 //! `azimuth_samples` equally spaced reference azimuths over one revolution,
 //! each about the periodic trim state at that azimuth, and averaged. Step for
 //! state/input j: h_j = `rel_step` (1 + |x_j|) (central differences, error
-//! O(h^2)). Position and heading are left out (nothing depends on them).
+//! O(h^2)). Position and heading are left out (nothing depends on them), and so
+//! are the rotor azimuth (the reference azimuth of the multiblade transform) and
+//! the governor's speed select (a constant setting). The rotor speed, shaft twist,
+//! gearbox-side speed and the two governor states are states of the linear model;
+//! the multiblade transform uses the rotor speed state (Q_dot = T^-1 (q_dot - Omega T' Q)).
 //!
 //! Inputs: inceptor rotations (rad). Outputs (REP 103 body axes: x forward,
 //! y left, z up; perturbation from trim): pilot-seat specific force (what a
@@ -71,7 +75,12 @@ struct Map {
 
 fn state_map(l: &Layout) -> Map {
     let mut keep: Vec<usize> = (0..l.len)
-        .filter(|&k| k != PHI + 2 && !(POS..POS + 3).contains(&k))
+        .filter(|&k| {
+            k != PHI + 2
+                && !(POS..POS + 3).contains(&k)
+                && k != l.azimuth()
+                && k != l.speed_select()
+        })
         .collect();
     keep.sort();
     let mut groups = Vec::new();
@@ -86,8 +95,10 @@ fn state_map(l: &Layout) -> Map {
     Map { keep, groups }
 }
 
-/// Rotating-frame state -> MBC state (same layout, blade groups replaced).
-fn to_mbc(l: &Layout, m: &Map, x: &[f64], psi: f64, omega: f64, out: &mut [f64]) {
+/// Rotating-frame state -> MBC state (same layout, blade groups replaced); the
+/// reference azimuth and rotor speed are the state's.
+fn to_mbc(l: &Layout, m: &Map, x: &[f64], out: &mut [f64]) {
+    let (psi, omega) = (x[l.azimuth()], x[l.rotor_speed()]);
     let n = l.n_blades;
     let (t, t1, _) = mbc::matrices(n, psi);
     let ti = mbc::inverse(n, &t);
@@ -112,7 +123,8 @@ fn to_mbc(l: &Layout, m: &Map, x: &[f64], psi: f64, omega: f64, out: &mut [f64])
 }
 
 /// MBC state -> rotating-frame state.
-fn from_mbc(l: &Layout, m: &Map, xm: &[f64], psi: f64, omega: f64, out: &mut [f64]) {
+fn from_mbc(l: &Layout, m: &Map, xm: &[f64], out: &mut [f64]) {
+    let (psi, omega) = (xm[l.azimuth()], xm[l.rotor_speed()]);
     let n = l.n_blades;
     let (t, t1, _) = mbc::matrices(n, psi);
     out.copy_from_slice(xm);
@@ -132,15 +144,8 @@ fn from_mbc(l: &Layout, m: &Map, xm: &[f64], psi: f64, omega: f64, out: &mut [f6
 }
 
 /// Rotating-frame derivative -> MBC derivative at MBC state `xm`.
-fn deriv_to_mbc(
-    l: &Layout,
-    m: &Map,
-    xm: &[f64],
-    dx: &[f64],
-    psi: f64,
-    omega: f64,
-    out: &mut [f64],
-) {
+fn deriv_to_mbc(l: &Layout, m: &Map, xm: &[f64], dx: &[f64], out: &mut [f64]) {
+    let (psi, omega) = (xm[l.azimuth()], xm[l.rotor_speed()]);
     let n = l.n_blades;
     let (t, t1, t2) = mbc::matrices(n, psi);
     let ti = mbc::inverse(n, &t);
@@ -202,15 +207,13 @@ fn eval(
     m: &Map,
     xm: &[f64],
     u: &Inceptors,
-    psi: f64,
     buf: &mut [f64],
     dxr: &mut [f64],
     dxm: &mut [f64],
 ) -> Result<[f64; 9]> {
-    let omega = model.params().rotor.omega;
-    from_mbc(l, m, xm, psi, omega, buf);
-    model.derivative(psi / omega, buf, u, dxr)?;
-    deriv_to_mbc(l, m, xm, dxr, psi, omega, dxm);
+    from_mbc(l, m, xm, buf);
+    model.derivative(0.0, buf, u, dxr)?;
+    deriv_to_mbc(l, m, xm, dxr, dxm);
     Ok(outputs(model, buf))
 }
 
@@ -231,7 +234,6 @@ pub fn linearize(trim: &Trim, params: &Params, opt: &LinearizeOptions) -> Result
     model.trim = trim.controls;
     let map = state_map(&l);
     let nk = map.keep.len();
-    let omega = params.rotor.omega;
     let steps = trim.steps_per_rev;
     let dt = trim.step_s;
     let mut rk = Rk4::new(l.len);
@@ -253,18 +255,17 @@ pub fn linearize(trim: &Trim, params: &Params, opt: &LinearizeOptions) -> Result
             k_step += 1;
         }
         model.hold_airframe = false;
-        let psi = k_step as f64 * dt * omega;
-        to_mbc(&l, &map, &x, psi, omega, &mut xm);
+        to_mbc(&l, &map, &x, &mut xm);
         for (col, &j) in map.keep.iter().enumerate() {
             let h = opt.rel_step * (1.0 + xm[j].abs());
             let x0 = xm[j];
             xm[j] = x0 + h;
             let yp = eval(
-                &mut model, &l, &map, &xm, &u0, psi, &mut buf, &mut dxr, &mut dp,
+                &mut model, &l, &map, &xm, &u0, &mut buf, &mut dxr, &mut dp,
             )?;
             xm[j] = x0 - h;
             let ym = eval(
-                &mut model, &l, &map, &xm, &u0, psi, &mut buf, &mut dxr, &mut dm,
+                &mut model, &l, &map, &xm, &u0, &mut buf, &mut dxr, &mut dm,
             )?;
             xm[j] = x0;
             for (row, &i) in map.keep.iter().enumerate() {
@@ -284,7 +285,6 @@ pub fn linearize(trim: &Trim, params: &Params, opt: &LinearizeOptions) -> Result
                 &map,
                 &xm,
                 &Inceptors::from_array(up),
-                psi,
                 &mut buf,
                 &mut dxr,
                 &mut dp,
@@ -296,7 +296,6 @@ pub fn linearize(trim: &Trim, params: &Params, opt: &LinearizeOptions) -> Result
                 &map,
                 &xm,
                 &Inceptors::from_array(up),
-                psi,
                 &mut buf,
                 &mut dxr,
                 &mut dm,

@@ -1,10 +1,13 @@
-//! Nonlinear SA330 Puma vehicle model (issue 7): rigid + elastic airframe,
+//! Nonlinear SA330 Puma vehicle model (issues 7, 14): rigid + elastic airframe,
 //! articulated 4-blade rotor with blade-element aerodynamics, unsteady lift and
-//! dynamic inflow, tail rotor, fuselage and empennage, servos, SCAS, controls;
-//! trim and linearization. See docs/puma.md.
+//! dynamic inflow, the rotor speed as a degree of freedom on an elastic drive train
+//! with engines and governor, tail rotor geared to it, fuselage and empennage,
+//! servos, SCAS, controls; trim, linearization and quasi-static derivatives.
+//! See docs/puma.md.
 pub mod airfoil;
 pub mod airframe;
 pub mod controls;
+pub mod derivatives;
 pub mod dynamics;
 pub mod error;
 pub mod fuselage;
@@ -26,5 +29,6 @@ pub use dynamics::{Model, Outputs};
 pub use error::{Result, VehicleError};
 pub use integrator::Rk4;
 pub use linearize::{linearize, model_file, LinearizeOptions};
-pub use params::{InflowModel, Params};
-pub use trim::{trim, trim_with, Trim, TrimOptions};
+pub use derivatives::{derivatives, Derivatives};
+pub use params::{InflowModel, Params, RotationSense};
+pub use trim::{held_accelerations, trim, trim_with, Trim, TrimOptions};

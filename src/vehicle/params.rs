@@ -2,9 +2,11 @@
 //!
 //! Copied values come from `data/puma/puma_config.csv` (Padfield, *Helicopter
 //! Flight Dynamics*, app. 4B, as encoded in the HEROES toolbox; ids H1-H4 in
-//! `data/puma/README.md`). Every other value is an assumption listed in
-//! `data/puma/assumptions.csv` and `docs/puma.md`; a test keeps the defaults
-//! here equal to those files.
+//! `data/puma/README.md`) and, for the blade (hinges, mass distribution, lag
+//! damper, root cut-out, sense of rotation), from `data/puma/mbdyn_as330.csv`
+//! (the research Puma of Bousman et al., NASA TM 110421, in MBDyn; id M1).
+//! Every other value is an assumption listed in `data/puma/assumptions.csv`
+//! and `docs/puma.md`; a test keeps the defaults here equal to those files.
 //!
 //! Axes: body FRD (x forward, y right, z down) with origin at the aircraft
 //! centre of gravity (Padfield's convention, which the source data use).
@@ -14,6 +16,17 @@ use super::error::{check, Result};
 
 /// Standard gravity, m/s^2.
 pub const G: f64 = 9.80665;
+
+/// ASSUMED first torsion mode of the drive train with the blades locked on the hub
+/// (rotor against gearbox side), Hz, and its damping ratio: no SA330 data are public;
+/// 2-6 Hz is the range of medium helicopters' first drive-train torsion mode.
+pub const DRIVE_TORSION_HZ: f64 = 4.0;
+pub const DRIVE_TORSION_DAMPING: f64 = 0.02;
+/// ASSUMED engine lead and lag of the governor's torque path, s (Padfield's structure;
+/// no Turmo data are public). With the fuel lag 0.1 s and 5 % droop they give a
+/// governed rotor-speed mode near 0.9 Hz with damping ~0.65 (docs/puma.md).
+pub const TAU_LEAD: f64 = 0.3;
+pub const TAU_LAG: f64 = 0.5;
 
 /// Rigid airframe and gross properties (H1).
 #[derive(Debug, Clone, Serialize)]
@@ -54,30 +67,58 @@ pub struct ElasticMode {
     pub copilot_seat: [f64; 3],
 }
 
+/// Sense of rotation of the main rotor seen from above.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+pub enum RotationSense {
+    /// The SA330's (M1: hub angular velocity (0, 0, -Omega) with z up).
+    Clockwise,
+    /// Padfield's convention (and most US helicopters).
+    Anticlockwise,
+}
+
+impl RotationSense {
+    /// +1 anticlockwise, -1 clockwise: the rotor's angular velocity is sign() Omega k, k up the shaft.
+    pub fn sign(self) -> f64 {
+        match self {
+            RotationSense::Anticlockwise => 1.0,
+            RotationSense::Clockwise => -1.0,
+        }
+    }
+}
+
 /// Articulated main rotor.
 #[derive(Debug, Clone, Serialize)]
 pub struct RotorParams {
     pub blades: usize,
     pub radius: f64,
-    /// Rotor speed, rad/s (H1), constant (no engine/governor model: assumption).
+    /// Nominal rotor speed, rad/s (H1): the governed speed the trim sets (the rotor
+    /// speed is a degree of freedom, see [`DriveTrainParams`]).
     pub omega: f64,
+    /// Sense of rotation seen from above (M1: clockwise).
+    pub rotation: RotationSense,
     pub chord: f64,
     /// Linear twist, rad from hub centre to tip (H1).
     pub twist: f64,
-    /// Flap and lag hinge offset (coincident hinges), m. Derived so the flap
-    /// frequency matches H1's equivalent centre spring: e = K_beta/(Omega^2 S_beta).
+    /// Flap hinge offset from the shaft, m (M1: 0.289 m).
     pub hinge_offset: f64,
-    /// Blade mass (kg), first and second mass moment about the hinge (kg m, kg m^2), H1.
+    /// Lag hinge offset, m (M1: 0.269 m, inboard of the flap hinge: lag hinge,
+    /// then a rigid link of `hinge_offset - lag_hinge_offset`, then the flap hinge).
+    pub lag_hinge_offset: f64,
+    /// Blade mass (kg), c.g. distance from the flap hinge (m) and second mass moment
+    /// about the flap hinge (kg m^2): M1's running-mass table integrated outboard of
+    /// r = 0.28 m (`data/puma/blade_mass_table.csv`).
     pub blade_mass: f64,
     pub blade_cg_from_hinge: f64,
     pub blade_inertia: f64,
+    /// Polar inertia of the hub and root hardware about the shaft, kg m^2 (assumed).
+    pub hub_inertia: f64,
     /// Additional flap hinge spring (N m/rad); 0 because the offset models it.
     pub flap_spring: f64,
-    /// Viscous lag damper, N m s/rad (assumed).
+    /// Viscous lag damper about the lag hinge, N m s/rad (M1: 7000).
     pub lag_damper: f64,
     /// Lag hinge spring, N m/rad (assumed 0: pure hinge).
     pub lag_spring: f64,
-    /// Aerodynamic root cut-out as a fraction of R (assumed).
+    /// Aerodynamic root cut-out as a fraction of R (M1: 2.080 m of 7.490 m).
     pub root_cutout: f64,
     /// Tip-loss factor B: no lift outboard of B R (Padfield/Johnson; assumed 0.97).
     pub tip_loss_b: f64,
@@ -103,6 +144,52 @@ pub enum InflowModel {
     Uniform { tau: f64 },
 }
 
+/// Drive train: the rotor (blades on their hinges plus the hub) on a torsionally
+/// elastic shaft to the main gearbox and engines, whose inertia (power turbines,
+/// gears, tail drive and tail rotor) is referred to the main-rotor speed. The tail
+/// rotor is geared to the gearbox side, ratio `tail_rotor.omega / rotor.omega`.
+#[derive(Debug, Clone, Serialize)]
+pub struct DriveTrainParams {
+    /// Rotor speed free (true) or held at the nominal speed (false: the constant-speed
+    /// model of before, kept for comparison and benchmarks).
+    pub enabled: bool,
+    /// Engines, gears and tail drive referred to the rotor shaft, kg m^2 (assumed).
+    pub engine_inertia: f64,
+    /// Tail-rotor polar inertia about its own shaft, kg m^2 (assumed); enters the
+    /// gearbox side as gear_ratio^2 x this.
+    pub tail_rotor_inertia: f64,
+    /// Shaft torsional stiffness between rotor and gearbox, N m/rad (assumed).
+    pub shaft_stiffness: f64,
+    /// Shaft torsional damping, N m s/rad (assumed).
+    pub shaft_damping: f64,
+}
+
+/// Engine and rotor-speed governor in Padfield's structure (*Helicopter Flight
+/// Dynamics*, sec. 3.2.5): speed error -> fuel flow with a lag tau_e1 -> engine torque
+/// through a lead-lag (1 + tau_e2 s)/(1 + tau_e3 s); static droop law
+/// Q_e = K3 (Omega_i - Omega), K3 = max_torque / (droop Omega_nominal).
+#[derive(Debug, Clone, Serialize)]
+pub struct EngineParams {
+    /// Engines running (false: engine torque 0, the free rotor of a spin-down).
+    pub enabled: bool,
+    /// Maximum engine torque referred to the rotor, N m (two Turmo IIIC4 at
+    /// 978 kW each, at the nominal rotor speed).
+    pub max_torque: f64,
+    /// Speed droop from zero to maximum torque, fraction of nominal speed (assumed).
+    pub droop: f64,
+    /// Fuel-flow lag tau_e1, engine lead tau_e2 and lag tau_e3, s (assumed).
+    pub tau_fuel: f64,
+    pub tau_lead: f64,
+    pub tau_lag: f64,
+}
+
+impl EngineParams {
+    /// Droop gain K3, N m per rad/s.
+    pub fn k3(&self, omega_nominal: f64) -> f64 {
+        self.max_torque / (self.droop * omega_nominal)
+    }
+}
+
 /// Tail rotor as an actuator disc with uniform momentum inflow (H2).
 #[derive(Debug, Clone, Serialize)]
 pub struct TailRotorParams {
@@ -114,6 +201,8 @@ pub struct TailRotorParams {
     pub position: [f64; 3],
     /// Lift slope (assumed equal to the main rotor's).
     pub lift_slope: f64,
+    /// Profile drag coefficient of the tail-rotor blades for the torque (assumed = H1's cd0).
+    pub cd0: f64,
 }
 
 /// Fuselage and empennage (H3, H4, and assumed positions).
@@ -149,6 +238,8 @@ pub struct ScasParams {
 pub struct Params {
     pub airframe: AirframeParams,
     pub rotor: RotorParams,
+    pub drive: DriveTrainParams,
+    pub engine: EngineParams,
     pub tail_rotor: TailRotorParams,
     pub fuselage: FuselageParams,
     pub servo: [ServoParams; 4],
@@ -273,11 +364,83 @@ pub fn default_modes() -> Vec<ElasticMode> {
     ]
 }
 
+impl Params {
+    /// Rotor polar inertia about the shaft, kg m^2: N blades on their hinges
+    /// (I + 2 e S + m e^2 about the flap hinge at e) plus the hub.
+    pub fn rotor_polar_inertia(&self) -> f64 {
+        let r = &self.rotor;
+        let e = r.hinge_offset;
+        let s = r.blade_mass * r.blade_cg_from_hinge;
+        r.blades as f64 * (r.blade_inertia + 2.0 * e * s + r.blade_mass * e * e) + r.hub_inertia
+    }
+
+    /// Tail-rotor gear ratio: tail-rotor speed / main-rotor speed (H2's speeds).
+    pub fn tail_gear_ratio(&self) -> f64 {
+        self.tail_rotor.omega / self.rotor.omega
+    }
+
+    /// Gearbox-side inertia referred to the rotor: engines and gears plus the tail rotor.
+    pub fn gearbox_side_inertia(&self) -> f64 {
+        let g = self.tail_gear_ratio();
+        self.drive.engine_inertia + g * g * self.drive.tail_rotor_inertia
+    }
+
+    /// Sets the shaft stiffness and damping for a blades-locked torsion mode of `hz`
+    /// with damping ratio `zeta`: K = w^2 mu, C = 2 zeta w mu, mu = I_R I_E / (I_R + I_E).
+    pub fn set_drive_torsion_mode(&mut self, hz: f64, zeta: f64) {
+        let (ir, ie) = (self.rotor_polar_inertia(), self.gearbox_side_inertia());
+        let mu = ir * ie / (ir + ie);
+        let w = 2.0 * std::f64::consts::PI * hz;
+        self.drive.shaft_stiffness = w * w * mu;
+        self.drive.shaft_damping = 2.0 * zeta * w * mu;
+    }
+
+    /// The blades-locked drive-train torsion mode (Hz) of the current stiffness.
+    pub fn drive_torsion_hz(&self) -> f64 {
+        let (ir, ie) = (self.rotor_polar_inertia(), self.gearbox_side_inertia());
+        (self.drive.shaft_stiffness * (1.0 / ir + 1.0 / ie)).sqrt() / (2.0 * std::f64::consts::PI)
+    }
+
+    /// The same model turning the other way, mirrored in the x-z plane: rotation
+    /// sense flipped, seats swapped (pilot <-> co-pilot at mirrored y), every lateral
+    /// mode-shape component and y position negated, Ixy = Iyz = 0 unchanged.
+    pub fn mirrored(&self) -> Params {
+        let mut p = self.clone();
+        p.rotor.rotation = match self.rotor.rotation {
+            RotationSense::Clockwise => RotationSense::Anticlockwise,
+            RotationSense::Anticlockwise => RotationSense::Clockwise,
+        };
+        let fy = |v: &mut [f64; 3]| v[1] = -v[1];
+        // Mirror a rotation (pseudo-vector): x and z components flip, y stays.
+        let fr = |v: &mut [f64; 3]| {
+            v[0] = -v[0];
+            v[2] = -v[2];
+        };
+        fy(&mut p.airframe.hub);
+        fy(&mut p.airframe.pilot_seat);
+        fy(&mut p.airframe.copilot_seat);
+        for m in &mut p.airframe.modes {
+            fy(&mut m.hub);
+            fr(&mut m.hub_rot);
+            fy(&mut m.tail_rotor);
+            fy(&mut m.pilot_seat);
+            fy(&mut m.copilot_seat);
+        }
+        p.fuselage.fin_incidence = -p.fuselage.fin_incidence;
+        fy(&mut p.tail_rotor.position);
+        fy(&mut p.fuselage.tailplane_position);
+        fy(&mut p.fuselage.fin_position);
+        p
+    }
+}
+
 impl Default for Params {
     fn default() -> Self {
         let omega = 27.0;
-        let (blade_mass, cg, inertia) = (65.2, 3.22, 1280.0);
-        Params {
+        // M1 blade (data/puma/blade_mass_table.csv integrated outboard of 0.28 m):
+        // m, S about the flap hinge, I about the flap hinge.
+        let (blade_mass, s_flap, inertia) = (91.64, 247.6, 1178.8);
+        let mut p = Params {
             airframe: AirframeParams {
                 mass: 5805.0,
                 ixx: 9638.0,
@@ -294,17 +457,19 @@ impl Default for Params {
                 blades: 4,
                 radius: 7.5,
                 omega,
+                rotation: RotationSense::Clockwise,
                 chord: 0.5401,
                 twist: -0.14,
-                // e = K_beta / (Omega^2 m x_cg) with H1's K_beta = 48149 N m/rad.
-                hinge_offset: 48149.0 / (omega * omega * blade_mass * cg),
+                hinge_offset: 0.289,
+                lag_hinge_offset: 0.269,
                 blade_mass,
-                blade_cg_from_hinge: cg,
+                blade_cg_from_hinge: s_flap / blade_mass,
                 blade_inertia: inertia,
+                hub_inertia: 100.0,
                 flap_spring: 0.0,
-                lag_damper: 3000.0,
+                lag_damper: 7000.0,
                 lag_spring: 0.0,
-                root_cutout: 0.15,
+                root_cutout: 2.080 / 7.490,
                 tip_loss_b: 0.97,
                 elements: 10,
                 air_density: 1.225,
@@ -315,6 +480,21 @@ impl Default for Params {
                 // The paper's global momentum inflow; Pitt-Peters is the option (see docs).
                 inflow: InflowModel::Uniform { tau: 0.15 },
             },
+            drive: DriveTrainParams {
+                enabled: true,
+                engine_inertia: 1200.0,
+                tail_rotor_inertia: 20.0,
+                shaft_stiffness: 0.0,
+                shaft_damping: 0.0,
+            },
+            engine: EngineParams {
+                enabled: true,
+                max_torque: 2.0 * 978.0e3 / omega,
+                droop: 0.05,
+                tau_fuel: 0.1,
+                tau_lead: TAU_LEAD,
+                tau_lag: TAU_LAG,
+            },
             tail_rotor: TailRotorParams {
                 blades: 5,
                 radius: 1.56,
@@ -322,6 +502,7 @@ impl Default for Params {
                 omega: 130.0,
                 position: [-9.0, 0.0, -1.587],
                 lift_slope: 5.73,
+                cd0: 0.008,
             },
             fuselage: FuselageParams {
                 tailplane_area: 1.34,
@@ -344,7 +525,9 @@ impl Default for Params {
             gearing: [1.0; 4],
             aerodynamics: true,
             gravity: true,
-        }
+        };
+        p.set_drive_torsion_mode(DRIVE_TORSION_HZ, DRIVE_TORSION_DAMPING);
+        p
     }
 }
 
@@ -435,6 +618,45 @@ impl Params {
             r.hinge_offset.is_finite() && r.hinge_offset >= 0.0 && r.hinge_offset < 0.5 * r.radius,
             "0 <= e < R/2",
         )?;
+        check(
+            "rotor.lag_hinge_offset",
+            r.lag_hinge_offset.is_finite()
+                && r.lag_hinge_offset >= 0.0
+                && r.lag_hinge_offset <= r.hinge_offset,
+            "0 <= lag hinge <= flap hinge (the lag hinge is inboard)",
+        )?;
+        check(
+            "rotor.hub_inertia",
+            r.hub_inertia.is_finite() && r.hub_inertia >= 0.0,
+            "must be >= 0",
+        )?;
+        let d = &self.drive;
+        for (n, v) in [
+            ("drive.engine_inertia", d.engine_inertia),
+            ("drive.shaft_stiffness", d.shaft_stiffness),
+        ] {
+            pos(n, v)?;
+        }
+        for (n, v) in [
+            ("drive.tail_rotor_inertia", d.tail_rotor_inertia),
+            ("drive.shaft_damping", d.shaft_damping),
+        ] {
+            check(n, v.is_finite() && v >= 0.0, "must be >= 0")?;
+        }
+        let g = &self.engine;
+        for (n, v) in [
+            ("engine.max_torque", g.max_torque),
+            ("engine.droop", g.droop),
+            ("engine.tau_fuel", g.tau_fuel),
+            ("engine.tau_lag", g.tau_lag),
+        ] {
+            pos(n, v)?;
+        }
+        check(
+            "engine.tau_lead",
+            g.tau_lead.is_finite() && g.tau_lead >= 0.0,
+            "must be >= 0",
+        )?;
         let l = r.radius - r.hinge_offset;
         check(
             "rotor.blade_cg_from_hinge",
@@ -478,6 +700,9 @@ impl Params {
             ("tail_rotor.omega", t.omega),
             ("tail_rotor.lift_slope", t.lift_slope),
         ] {
+            pos(n, v)?;
+        }
+        for (n, v) in [("tail_rotor.cd0", t.cd0)] {
             pos(n, v)?;
         }
         let f = &self.fuselage;
@@ -528,10 +753,20 @@ impl Params {
             + r.flap_spring / (r.blade_inertia * r.omega * r.omega)
     }
 
-    /// Rotating lag frequency ratio squared: nu_zeta^2 = e S/I + K_zeta/(I Omega^2).
+    /// Blade first and second mass moments about the lag hinge (kg m, kg m^2):
+    /// the flap-hinge values moved inboard by d = e_flap - e_lag (rigid link).
+    pub fn lag_hinge_moments(&self) -> (f64, f64) {
+        let r = &self.rotor;
+        let d = r.hinge_offset - r.lag_hinge_offset;
+        let s = r.blade_mass * r.blade_cg_from_hinge;
+        (s + r.blade_mass * d, r.blade_inertia + 2.0 * d * s + r.blade_mass * d * d)
+    }
+
+    /// Rotating lag frequency ratio squared on a fixed hub:
+    /// nu_zeta^2 = e_lag S_lag/I_lag + K_zeta/(I_lag Omega^2).
     pub fn lag_frequency_ratio_sq(&self) -> f64 {
         let r = &self.rotor;
-        let s = r.blade_mass * r.blade_cg_from_hinge;
-        r.hinge_offset * s / r.blade_inertia + r.lag_spring / (r.blade_inertia * r.omega * r.omega)
+        let (s, i) = self.lag_hinge_moments();
+        r.lag_hinge_offset * s / i + r.lag_spring / (i * r.omega * r.omega)
     }
 }

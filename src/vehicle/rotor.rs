@@ -1,14 +1,16 @@
-//! Articulated main-rotor blade: rigid line blade with coincident flap and
-//! lag hinges at offset e, pitch from the swashplate, blade-element aerodynamics.
+//! Articulated main-rotor blade: rigid line blade behind a lag hinge at e_lag,
+//! a rigid link of d = e_flap - e_lag, and a flap hinge at e_flap (the research
+//! Puma's order, M1); pitch from the swashplate, blade-element aerodynamics.
 //!
 //! Kinematics (body FRD components): rotating basis e_r, e_t (direction of
-//! rotation), k (shaft, up); blade axis
-//!   b = cos(beta) cos(zeta) e_r - cos(beta) sin(zeta) e_t + sin(beta) k
-//! (flap up, lag back positive). A blade point at distance s from the hinge
-//! moves with A0 + s A1 (hinge acceleration A0, "axis acceleration" A1), so
-//! only m, S = m x_cg and I = int s^2 dm enter the inertial terms (exact for a
-//! rigid line blade; H1's separate lag inertia, 2 % above the flap inertia,
-//! and the pitch inertia are not used).
+//! rotation), k (shaft, up), for either sense of rotation (e_t = s k x e_r,
+//! s = +1 anticlockwise seen from above, -1 clockwise); lagged radial direction
+//! a = cos(zeta) e_r - sin(zeta) e_t, flap hinge at e_lag e_r + d a, blade axis
+//!   b = cos(beta) a + sin(beta) k
+//! (flap up, lag back positive). A blade point at distance s from the flap hinge
+//! moves with A0 + s A1 (flap-hinge acceleration A0, "axis acceleration" A1), so
+//! only m, S = m x_cg and I = int s^2 dm about the flap hinge enter the inertial
+//! terms (exact for a rigid line blade; the link is massless).
 use nalgebra::Vector3;
 
 use super::airfoil::Airfoil;
@@ -57,13 +59,27 @@ pub struct BladeFrame {
     pub b: V3,
     pub b_beta: V3,
     pub b_zeta: V3,
+    /// Lagged radial direction a and da/dzeta.
+    pub a: V3,
+    pub a_zeta: V3,
     /// b_bb beta_dot^2 + 2 b_bz beta_dot zeta_dot + b_zz zeta_dot^2
     pub b_quad: V3,
     /// Velocity of b relative to the rotating frame.
     pub b_rel: V3,
-    /// Chordwise (leading edge) and normal section axes.
+    /// Chordwise (leading edge) and normal (up-ish) section axes.
     pub t_b: V3,
     pub n_b: V3,
+}
+
+/// The flap hinge relative to the hub centre, its velocity relative to the rotating
+/// frame, and its relative acceleration without the zeta_ddot term:
+/// rho = e_lag e_r + d a, rho_rel = d zeta_dot a_zeta, rho_quad = -d zeta_dot^2 a.
+pub fn flap_hinge(f: &BladeFrame, e_lag: f64, d: f64, zd: f64) -> (V3, V3, V3) {
+    (
+        e_lag * f.e_r + d * f.a,
+        (d * zd) * f.a_zeta,
+        (-d * zd * zd) * f.a,
+    )
 }
 
 impl BladeFrame {
@@ -77,6 +93,7 @@ impl BladeFrame {
         zeta: f64,
         bd: f64,
         zd: f64,
+        sense: f64,
     ) -> Self {
         let (sp, cp) = psi.sin_cos();
         let e_r = cp * i_h + sp * j_h;
@@ -96,10 +113,12 @@ impl BladeFrame {
             b,
             b_beta,
             b_zeta,
+            a: cz * e_r - sz * e_t,
+            a_zeta: -sz * e_r - cz * e_t,
             b_quad: bd * bd * b_bb + 2.0 * bd * zd * b_bz + zd * zd * b_zz,
             b_rel: bd * b_beta + zd * b_zeta,
             t_b,
-            n_b: b.cross(&t_b),
+            n_b: sense * b.cross(&t_b),
         }
     }
 }
@@ -129,6 +148,8 @@ pub struct BladeAero {
     pub thrust: f64,
     pub moment_s: f64,
     pub moment_c: f64,
+    /// Power of the aerodynamic forces on the blade, W (sum of element force . velocity).
+    pub power: f64,
 }
 
 /// Sums the element loads of one blade; writes the unsteady-state rates.
@@ -185,6 +206,7 @@ pub fn blade_aero(
         let d_dir = (-ut * f.t_b - up * f.n_b) / v;
         let df = lift * l_dir + drag * d_dir;
         out.force += df;
+        out.power += df.dot(&v_el);
         out.moment_hinge += s * f.b.cross(&df);
         let fz = df.dot(&inp.k);
         out.thrust += fz;

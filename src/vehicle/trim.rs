@@ -9,6 +9,13 @@
 //! divides the revolution). Newton steps use a forward-difference Jacobian
 //! (step 2e-3 rad), refreshed when Broyden updates stall. Elastic modes are
 //! held undeformed in trim (their static deflection is neglected: assumption).
+//!
+//! The rotor turns at the nominal speed while the airframe is held; the torque
+//! balance is then solved in closed form: the engines deliver the revolution-mean
+//! aerodynamic torque of the main rotor plus the tail rotor's (through the gear
+//! ratio), the shaft carries the main rotor's, and the governor's speed select is
+//! set so that its droop law gives that engine torque at the nominal speed
+//! (Omega_i = Omega + Q_e / K3, the pilot's speed-select trim).
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -79,6 +86,34 @@ pub struct Flapping {
     pub zeta_0: f64,
 }
 
+/// The drive train and engine at trim (torque balance).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct DriveTrim {
+    /// Rotor speed, rad/s and rpm, and the tail rotor's speed, rad/s.
+    pub rotor_speed: f64,
+    pub rotor_rpm: f64,
+    pub tail_rotor_speed: f64,
+    /// Revolution-mean main-rotor aerodynamic torque (= shaft torque) and
+    /// tail-rotor torque, N m.
+    pub main_rotor_torque_nm: f64,
+    pub tail_rotor_torque_nm: f64,
+    /// Engine torque referred to the rotor = main + gear ratio x tail, N m, and
+    /// its fraction of the maximum.
+    pub engine_torque_nm: f64,
+    pub engine_torque_fraction: f64,
+    /// Powers, kW: engines, main rotor, tail rotor.
+    pub engine_power_kw: f64,
+    pub main_rotor_power_kw: f64,
+    pub tail_rotor_power_kw: f64,
+    /// Governor speed select Omega_i (rad/s) and droop gain K3 (N m per rad/s).
+    pub governor_speed_select: f64,
+    pub droop_gain: f64,
+    /// Shaft twist under the trim torque, rad.
+    pub shaft_twist: f64,
+    /// Whether the rotor speed is a degree of freedom (drive train enabled).
+    pub rotor_speed_free: bool,
+}
+
 /// A trimmed flight condition.
 #[derive(Debug, Clone, Serialize)]
 pub struct Trim {
@@ -92,6 +127,7 @@ pub struct Trim {
     pub ct: f64,
     pub tail_thrust_n: f64,
     pub main_rotor_power_kw: f64,
+    pub drive: DriveTrim,
     pub advance_ratio: f64,
     /// Averaged (u, v, w dot m/s^2; p, q, r dot rad/s^2).
     pub residuals: [f64; 6],
@@ -126,6 +162,29 @@ fn unknowns_to(model: &mut Model, y: &[f64; 6], speed: f64, x: &mut [f64]) {
         x[l.eta(k)] = 0.0;
         x[l.eta_dot(k)] = 0.0;
     }
+    // The rotor at the nominal speed (held by `hold_airframe` during trim).
+    let omega = model.params().rotor.omega;
+    x[l.azimuth()] = x[l.azimuth()].rem_euclid(2.0 * PI);
+    x[l.rotor_speed()] = omega;
+    x[l.engine_speed()] = omega;
+}
+
+/// Sets the drive-train and governor states for the mean torques `q_main`, `q_tail`
+/// (torque balance at the nominal speed); returns the engine torque.
+fn set_drive(p: &Params, l: &super::layout::Layout, q_main: f64, q_tail: f64, x: &mut [f64]) -> f64 {
+    let omega = p.rotor.omega;
+    let q_e = q_main + p.tail_gear_ratio() * q_tail;
+    x[l.rotor_speed()] = omega;
+    x[l.engine_speed()] = omega;
+    x[l.shaft_twist()] = if p.drive.enabled {
+        q_main / p.drive.shaft_stiffness
+    } else {
+        0.0
+    };
+    x[l.fuel()] = q_e;
+    x[l.engine_torque()] = q_e;
+    x[l.speed_select()] = omega + q_e / p.engine.k3(omega);
+    q_e
 }
 
 struct Averages {
@@ -134,6 +193,7 @@ struct Averages {
     ct: f64,
     tail: f64,
     torque: f64,
+    tail_torque: f64,
 }
 
 fn evaluate(
@@ -167,6 +227,7 @@ fn evaluate(
         ct: 0.0,
         tail: 0.0,
         torque: 0.0,
+        tail_torque: 0.0,
     };
     for k in 0..steps {
         rk.step(model, k as f64 * dt, dt, x, &u)?;
@@ -178,6 +239,7 @@ fn evaluate(
         a.ct += o.ct / steps as f64;
         a.tail += o.tail_thrust / steps as f64;
         a.torque += o.torque / steps as f64;
+        a.tail_torque += o.tail_torque / steps as f64;
     }
     Ok(a)
 }
@@ -421,10 +483,11 @@ pub fn trim_with(speed_kt: f64, params: &Params, opt: &TrimOptions) -> Result<Tr
         });
     }
     let mu = speed / vtip;
+    let q_e = set_drive(params, &l, a.torque, a.tail_torque, &mut x);
     let n = l.n_blades as f64;
     let (mut b0, mut b1c, mut b1s, mut z0) = (0.0, 0.0, 0.0, 0.0);
     for i in 0..l.n_blades {
-        let psi = model.azimuth(0.0, i);
+        let psi = model.azimuth(&x, i);
         let beta = x[l.beta(i)];
         b0 += beta / n;
         b1c += 2.0 * beta * psi.cos() / n;
@@ -462,6 +525,22 @@ pub fn trim_with(speed_kt: f64, params: &Params, opt: &TrimOptions) -> Result<Tr
         ct: a.ct,
         tail_thrust_n: a.tail,
         main_rotor_power_kw: a.torque * r.omega / 1000.0,
+        drive: DriveTrim {
+            rotor_speed: r.omega,
+            rotor_rpm: r.omega * 60.0 / (2.0 * PI),
+            tail_rotor_speed: params.tail_gear_ratio() * r.omega,
+            main_rotor_torque_nm: a.torque,
+            tail_rotor_torque_nm: a.tail_torque,
+            engine_torque_nm: q_e,
+            engine_torque_fraction: q_e / params.engine.max_torque,
+            engine_power_kw: q_e * r.omega / 1000.0,
+            main_rotor_power_kw: a.torque * r.omega / 1000.0,
+            tail_rotor_power_kw: a.tail_torque * params.tail_rotor.omega / 1000.0,
+            governor_speed_select: x[l.speed_select()],
+            droop_gain: params.engine.k3(r.omega),
+            shaft_twist: x[l.shaft_twist()],
+            rotor_speed_free: params.drive.enabled,
+        },
         advance_ratio: mu,
         residuals: a.res,
         residual_norm: resid,
@@ -487,4 +566,48 @@ pub fn momentum_lambda(ct: f64, mu: f64, mu_z: f64) -> f64 {
         lam = 0.5 * (lam + next);
     }
     lam
+}
+
+/// Quasi-static free accelerations (u, v, w, p, q, r dots, FRD) of the airframe held at
+/// the trim state with `state` perturbations (index, increment) and blade-pitch
+/// increments `controls` (theta_0, theta_1s, theta_1c, theta_0T, rad): the rotor,
+/// inflow, unsteady lift and servos are integrated to their periodic steady state
+/// over `settle_revs` revolutions (rotor speed held), then the accelerations are
+/// averaged over one revolution. A finite difference of two such evaluations is a
+/// quasi-static derivative of the nonlinear model, independent of the linearization.
+pub fn held_accelerations(
+    params: &Params,
+    trim: &Trim,
+    state: &[(usize, f64)],
+    controls: [f64; 4],
+    settle_revs: usize,
+) -> Result<[f64; 6]> {
+    let mut model = Model::new(params.clone())?;
+    let c = trim.controls.to_array();
+    model.trim = Swashplate::from_array(std::array::from_fn(|k| c[k] + controls[k]));
+    model.hold_airframe = true;
+    let l = *model.layout();
+    if trim.state.len() != l.len {
+        return Err(VehicleError::Input(
+            "trim state does not match the parameters' layout".into(),
+        ));
+    }
+    let mut x = trim.state.clone();
+    for &(k, dv) in state {
+        x[k] += dv;
+    }
+    let mut rk = Rk4::new(l.len);
+    let (steps, dt) = (trim.steps_per_rev, trim.step_s);
+    let u = Inceptors::default();
+    for k in 0..settle_revs * steps {
+        rk.step(&mut model, k as f64 * dt, dt, &mut x, &u)?;
+    }
+    let mut mean = [0.0; 6];
+    for k in 0..steps {
+        rk.step(&mut model, k as f64 * dt, dt, &mut x, &u)?;
+        for (m, v) in mean.iter_mut().zip(model.out.rigid_accel) {
+            *m += v / steps as f64;
+        }
+    }
+    Ok(mean)
 }
