@@ -417,11 +417,11 @@ impl Model {
             ws.rhs[c1] += g1.dot(&w_hub);
         }
 
-        // Hub: a polar body turning with the rotating frame (angular velocity ww):
-        // I_hub k k^T, inertia force I_hub k (k . alpha0) + ww x (I_hub (k . ww) k).
+        // Hub: a polar body about k turning with the rotating frame, T = I_hub (k . ww)^2 / 2
+        // (k fixed in the airframe: the hub's elastic rotation enters rates only). Mass
+        // I_hub (k . r_c1)(k . r_c2); d/dt (k . ww) has no velocity term, so the only
+        // velocity term is the gyroscopic moment w x H on the airframe, H = I_hub (k . ww) k.
         if r.hub_inertia > 0.0 {
-            let h_k = r.hub_inertia * k.dot(&ww);
-            let f_in = r.hub_inertia * k.dot(&alpha0) * k + ww.cross(&(h_k * k));
             for c1 in 0..nf {
                 let g1 = ws.r[c1].dot(&k);
                 if g1 == 0.0 {
@@ -430,7 +430,10 @@ impl Model {
                 for c2 in c1..nf {
                     ws.mass[c2 * nz + c1] += r.hub_inertia * g1 * ws.r[c2].dot(&k);
                 }
-                ws.rhs[c1] -= ws.r[c1].dot(&f_in);
+            }
+            let gyro = (r.hub_inertia * k.dot(&ww)) * w.cross(&k);
+            for a in 0..3 {
+                ws.rhs[3 + a] -= gyro[a];
             }
         }
 

@@ -31,4 +31,7 @@ pub use integrator::Rk4;
 pub use linearize::{linearize, model_file, LinearizeOptions};
 pub use derivatives::{derivatives, Derivatives};
 pub use params::{InflowModel, Params, RotationSense};
-pub use trim::{held_accelerations, trim, trim_with, Trim, TrimOptions};
+pub use trim::{
+    flight_123_target, held_accelerations, research_puma, rotor_trim, trim, trim_with, RotorTrim,
+    RotorTrimTarget, Trim, TrimOptions,
+};

@@ -611,3 +611,195 @@ pub fn held_accelerations(
     }
     Ok(mean)
 }
+
+/// An isolated-rotor trim target (wind-tunnel style, airframe held): flight speed,
+/// shaft angle (positive aft, i.e. -6 deg is the shaft tilted 6 deg forward of the
+/// normal to the flight path), thrust along the shaft and first-harmonic flapping
+/// beta = beta_0 + beta_1c cos psi + beta_1s sin psi (psi from aft in the sense of
+/// rotation, relative to the shaft).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct RotorTrimTarget {
+    pub speed_m_s: f64,
+    pub shaft_angle: f64,
+    pub thrust_n: f64,
+    pub beta_1c: f64,
+    pub beta_1s: f64,
+}
+
+/// The rotor-trim result: swashplate, flapping, torque and power.
+#[derive(Debug, Clone, Serialize)]
+pub struct RotorTrim {
+    pub target: RotorTrimTarget,
+    pub theta_0: f64,
+    pub theta_1s: f64,
+    pub theta_1c: f64,
+    pub thrust_n: f64,
+    pub beta_0: f64,
+    pub beta_1c: f64,
+    pub beta_1s: f64,
+    pub torque_nm: f64,
+    pub power_kw: f64,
+    pub advance_ratio: f64,
+    pub iterations: usize,
+}
+
+fn rotor_eval(
+    model: &mut Model,
+    rk: &mut Rk4,
+    c: [f64; 3],
+    tg: &RotorTrimTarget,
+    x: &mut [f64],
+    settle: usize,
+    steps: usize,
+) -> Result<[f64; 6]> {
+    let theta = tg.shaft_angle + model.params().airframe.shaft_tilt;
+    unknowns_to(model, &[c[0], c[1], c[2], 0.0, 0.0, theta], tg.speed_m_s, x);
+    model.hold_airframe = true;
+    let l = *model.layout();
+    let dt = 2.0 * PI / model.params().rotor.omega / steps as f64;
+    let u = Inceptors::default();
+    for _ in 0..settle * steps {
+        rk.step(model, 0.0, dt, x, &u)?;
+    }
+    let (mut thrust, mut torque, mut b0, mut b1c, mut b1s) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let n = steps as f64;
+    for _ in 0..steps {
+        rk.step(model, 0.0, dt, x, &u)?;
+        thrust += model.out.thrust / n;
+        torque += model.out.torque / n;
+        let psi = model.azimuth(x, 0);
+        let beta = x[l.beta(0)];
+        b0 += beta / n;
+        b1c += 2.0 * beta * psi.cos() / n;
+        b1s += 2.0 * beta * psi.sin() / n;
+    }
+    Ok([thrust, b1c, b1s, b0, torque, 0.0])
+}
+
+/// Trims the isolated rotor of `params` (airframe held at zero roll and the pitch that
+/// gives the shaft angle, horizontal flight path) to `target` by Newton on
+/// (theta_0, theta_1s, theta_1c) with a finite-difference Jacobian.
+pub fn rotor_trim(params: &Params, target: &RotorTrimTarget) -> Result<RotorTrim> {
+    let mut model = Model::new(params.clone())?;
+    let l = *model.layout();
+    let mut rk = Rk4::new(l.len);
+    let mut x = vec![0.0; l.len];
+    x[l.inflow] = guess_lambda(params);
+    x[l.tail_inflow] = 0.05;
+    let g = guess(params, target.speed_m_s);
+    let mut c = [g[0], g[1], 0.0];
+    let steps = 256;
+    let scale = [target.thrust_n, 0.01, 0.01];
+    let resid = |v: &[f64; 6]| {
+        [
+            (v[0] - target.thrust_n) / scale[0],
+            (v[1] - target.beta_1c) / scale[1],
+            (v[2] - target.beta_1s) / scale[2],
+        ]
+    };
+    let mut v = rotor_eval(&mut model, &mut rk, c, target, &mut x, 25, steps)?;
+    let mut iterations = 0;
+    loop {
+        let r = resid(&v);
+        let nrm = r.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if nrm < 1e-4 {
+            break;
+        }
+        if iterations >= 25 {
+            return Err(VehicleError::TrimFailed {
+                speed_kt: target.speed_m_s / KT,
+                iterations,
+                residual: nrm,
+            });
+        }
+        iterations += 1;
+        let h = 1e-3;
+        let mut jac = [[0.0; 3]; 3];
+        for j in 0..3 {
+            let mut cj = c;
+            cj[j] += h;
+            let mut xj = x.clone();
+            let vj = rotor_eval(&mut model, &mut rk, cj, target, &mut xj, 4, steps)?;
+            let rj = resid(&vj);
+            for i in 0..3 {
+                jac[i][j] = (rj[i] - r[i]) / h;
+            }
+        }
+        // 3 x 3 solve by Cramer's rule.
+        let det = |m: &[[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let d = det(&jac);
+        if !(d.is_finite() && d.abs() > 1e-300) {
+            return Err(VehicleError::TrimFailed {
+                speed_kt: target.speed_m_s / KT,
+                iterations,
+                residual: nrm,
+            });
+        }
+        let mut dc = [0.0; 3];
+        for (j, dcj) in dc.iter_mut().enumerate() {
+            let mut mj = jac;
+            for i in 0..3 {
+                mj[i][j] = -r[i];
+            }
+            *dcj = det(&mj) / d;
+        }
+        let big = dc.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        if big > 0.03 {
+            dc.iter_mut().for_each(|a| *a *= 0.03 / big);
+        }
+        for j in 0..3 {
+            c[j] += dc[j];
+        }
+        v = rotor_eval(&mut model, &mut rk, c, target, &mut x, 6, steps)?;
+    }
+    let r = &params.rotor;
+    Ok(RotorTrim {
+        target: *target,
+        theta_0: c[0],
+        theta_1s: c[1],
+        theta_1c: c[2],
+        thrust_n: v[0],
+        beta_0: v[3],
+        beta_1c: v[1],
+        beta_1s: v[2],
+        torque_nm: v[4],
+        power_kw: v[4] * r.omega / 1000.0,
+        advance_ratio: target.speed_m_s * target.shaft_angle.cos() / (r.omega * r.radius),
+        iterations,
+    })
+}
+
+/// The research Puma of Bousman et al. (NASA TM 110421) as encoded in M1: the default
+/// model with M1's rotor speed (267.4 rpm), radius (7.490 m) and chord (0.537 m), the
+/// linear fit of its twist (theta = theta_root + 1.841 deg - 8 deg r/R, M1's
+/// `puma_blade.m`), and flight 123's air density (1.05 kg/m^3, M1 `flight123.set`).
+/// Returns the parameters and the offset theta_0 (hub centre) - theta_root, rad.
+pub fn research_puma(base: &Params) -> (Params, f64) {
+    let mut p = base.clone();
+    p.rotor.omega = 267.4 / 60.0 * 2.0 * PI;
+    p.rotor.radius = 7.490;
+    p.rotor.chord = 0.537;
+    p.rotor.twist = -8f64.to_radians();
+    p.rotor.air_density = 1.05;
+    (p, 1.841f64.to_radians())
+}
+
+/// Bousman et al.'s flight 123 (M1 `flight123.set`): mu = 0.321, shaft angle -6 deg,
+/// C_T/sigma = 0.0695 at rho = 1.05 kg/m^3, flapping 0.42 deg (1c), -0.14 deg (1s).
+pub fn flight_123_target(p: &Params) -> RotorTrimTarget {
+    let r = &p.rotor;
+    let vt = r.omega * r.radius;
+    let alpha_s = -6f64.to_radians();
+    let sigma = 0.09129;
+    RotorTrimTarget {
+        speed_m_s: 0.321 * vt / alpha_s.cos(),
+        shaft_angle: alpha_s,
+        thrust_n: 0.0695 * r.air_density * sigma * PI * r.radius * r.radius * vt * vt,
+        beta_1c: 0.42f64.to_radians(),
+        beta_1s: -0.14f64.to_radians(),
+    }
+}
