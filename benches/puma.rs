@@ -1,6 +1,9 @@
 //! Real-time factor of the nonlinear Puma model: one RK4 step (4 derivative
 //! evaluations) of the free-flying vehicle from the hover trim, for blade-element
-//! counts 10/15/20 at the 1 ms design step and for 8 vs 0 airframe modes.
+//! counts 10/15/20 at the 1 ms design step and for 8 vs 0 airframe modes; and the
+//! design case with the rotor speed held (`drive.enabled = false`: the constant-speed
+//! step of before issue 14, 22 unknowns instead of 24, no drive or governor states)
+//! against the new step with the rotor-speed, drive-train and governor states.
 //! Real-time factor = step / (wall time per step); the cost of a step does not
 //! depend on its length, so the factor at another step h is (h / 1 ms) x that at 1 ms.
 use std::hint::black_box;
@@ -9,7 +12,12 @@ use biopilot::vehicle::*;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 fn setup(elements: usize, modes: bool) -> (Model, Rk4, Vec<f64>) {
+    setup_with(elements, modes, true)
+}
+
+fn setup_with(elements: usize, modes: bool, drive: bool) -> (Model, Rk4, Vec<f64>) {
     let mut p = Params::default();
+    p.drive.enabled = drive;
     p.rotor.elements = elements;
     if !modes {
         p.airframe.modes.clear();
@@ -23,9 +31,19 @@ fn setup(elements: usize, modes: bool) -> (Model, Rk4, Vec<f64>) {
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("puma_step_1ms");
-    for (elements, modes) in [(10, true), (15, true), (20, true), (10, false)] {
-        let (mut m, mut rk, x0) = setup(elements, modes);
-        let id = format!("{elements}el_{}modes", if modes { 8 } else { 0 });
+    for (elements, modes, drive) in [
+        (10, true, true),
+        (10, true, false),
+        (15, true, true),
+        (20, true, true),
+        (10, false, true),
+    ] {
+        let (mut m, mut rk, x0) = setup_with(elements, modes, drive);
+        let id = format!(
+            "{elements}el_{}modes{}",
+            if modes { 8 } else { 0 },
+            if drive { "" } else { "_constant_speed" }
+        );
         g.bench_function(BenchmarkId::from_parameter(id), |b| {
             let mut x = x0.clone();
             let mut t = 0.0;

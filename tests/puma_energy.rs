@@ -15,6 +15,10 @@ fn free_system_conserves_energy() {
     p.engine.enabled = false;
     for m in &mut p.airframe.modes {
         m.damping_ratio = 0.0;
+        // The hub's elastic rotation enters rates only (docs/puma.md): with a spinning
+        // rotor that small-rotation approximation is not energy-consistent (the blade
+        // frame does not turn with the elastic hub rotation), so it is off here.
+        m.hub_rot = [0.0; 3];
     }
     let mut m = Model::new(p).unwrap();
     let l = *m.layout();
