@@ -193,15 +193,20 @@ fn sim_equals_the_lockstep_node_cores_below_critical() {
 #[test]
 fn sim_equals_the_lockstep_node_cores_above_critical_and_both_grow() {
     let p = default_pilot().model;
-    let g = [0.7, 1.0, 1.0, 1.0];
+    // 1.6 x the collective's critical gearing (cyclics at 1), from the linear analysis.
+    let v = biopilot::closed_loop::default_vehicle().unwrap().model;
+    let m = biopilot::closed_loop::axis_margin(&v, &p, &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
+    let (g_star, f_star) = (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap());
+    let ch = if f_star > 2.0 { 2 } else { 1 };
+    let g = [1.6 * g_star, 1.0, 1.0, 1.0];
     let n = 6000;
     let s = sim(&p, g, GearingRamp::default(), doublet(), n);
     let d = nodes(&p, g, GearingRamp::default(), doublet(), n);
     let (ey, _) = rel_err(&s.y, &d.y, 1e-3);
     let (et, _) = rel_err(&s.theta, &d.theta, 1e-6);
-    let (e1, e2) = (envelope(&s.y, 1, 1.0, 3.0), envelope(&s.y, 1, 4.0, 6.0));
-    let (f1, f2) = (envelope(&d.y, 1, 1.0, 3.0), envelope(&d.y, 1, 4.0, 6.0));
-    eprintln!("above critical: rel err accel {ey:.3e}, inceptors {et:.3e}; accel_y peak {e1:.3}->{e2:.3} (sim), {f1:.3}->{f2:.3} (nodes)");
+    let (e1, e2) = (envelope(&s.y, ch, 1.0, 3.0), envelope(&s.y, ch, 4.0, 6.0));
+    let (f1, f2) = (envelope(&d.y, ch, 1.0, 3.0), envelope(&d.y, ch, 4.0, 6.0));
+    eprintln!("above critical (G* {g_star:.3} at {f_star:.2} Hz, G = {:.3}): rel err accel {ey:.3e}, inceptors {et:.3e}; channel {ch} peak {e1:.3}->{e2:.3} (sim), {f1:.3}->{f2:.3} (nodes)", g[0]);
     assert!(e2 > 2.0 * e1 && f2 > 2.0 * f1, "grows");
     assert!(ey < 1e-8 && et < 1e-8, "{ey:e} {et:e}");
 }

@@ -52,17 +52,18 @@ fn run(g0: f64, ramp: GearingRamp, hold: bool, duration: f64) -> TimeHistory {
     .unwrap()
 }
 
-/// Amplitude of accel_y in 0.75-1.5 Hz (the band of the collective coupling, 1.04 Hz here)
-/// over consecutive windows of `w` s: Hann-windowed DFT at the bins k / w, root of the sum of
-/// squares. Returns (window centre, amplitude).
-fn band_amplitude(h: &TimeHistory, w: f64) -> Vec<(f64, f64)> {
+/// Amplitude of the seat acceleration channel `ch` in 0.75-1.5 f_star (the band of the
+/// critical crossing: the 3.9 Hz bounce in heave since issue 14, the 1.04 Hz coupling in sway
+/// before) over consecutive windows of `w` s: Hann-windowed DFT at the bins k / w, root of
+/// the sum of squares. Returns (window centre, amplitude).
+fn band_amplitude(h: &TimeHistory, w: f64, f_star: f64, ch: usize) -> Vec<(f64, f64)> {
     let n = (w / DT).round() as usize;
-    let y: Vec<f64> = h.samples.iter().map(|s| s.y[1]).collect();
+    let y: Vec<f64> = h.samples.iter().map(|s| s.y[ch]).collect();
     let mut out = vec![];
     for c in y.chunks_exact(n) {
         let mean = c.iter().sum::<f64>() / n as f64;
         let mut e = 0.0;
-        for k in ((0.75 * w).ceil() as usize)..=((1.5 * w).floor() as usize) {
+        for k in ((0.75 * f_star * w).ceil() as usize)..=((1.5 * f_star * w).floor() as usize) {
             let (mut re, mut im) = (0.0, 0.0);
             for (j, v) in c.iter().enumerate() {
                 let hann = 0.5 - 0.5 * (2.0 * PI * j as f64 / n as f64).cos();
@@ -85,17 +86,19 @@ fn ramped_collective_gearing_stays_bounded_below_critical_and_grows_after() {
     let p = default_pilot().model;
     let m = axis_margin(&v, &p, &[1.0, 0.0, 0.0, 0.0], "collective", (1.0, 20.0)).unwrap();
     let (g_star, f_star) = (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap());
-    let (g0, rate, start) = (0.2, 0.005, 5.0);
+    // Scaled with G* as first set up for G* = 0.316: start at 0.633 G*, 0.0158 G* per s.
+    let (g0, rate, start) = (0.633 * g_star, 0.0158 * g_star, 5.0);
     let ramp = GearingRamp {
         rate: [rate, 0.0, 0.0, 0.0],
         start_s: start,
-        max: 1.0,
+        max: 3.2 * g_star,
     };
+    let ch = if f_star > 2.0 { 2 } else { 1 };
     let t_of = |g: f64| ramp.time_to_reach(&[g0, 0.0, 0.0, 0.0], 0, g).unwrap();
     let t_star = t_of(g_star);
     let h = run(g0, ramp, true, t_star + 36.0);
     assert!(h.stopped.is_none(), "{:?}", h.stopped);
-    let a = band_amplitude(&h, 4.0);
+    let a = band_amplitude(&h, 4.0, f_star, ch);
     let line: Vec<String> = a.iter().map(|(t, v)| format!("{t:.0}:{v:.2e}")).collect();
     eprintln!(
         "G* {g_star:.4} at {f_star:.3} Hz, reached at t = {t_star:.1} s; accel_y 0.75-1.5 Hz: {}",
