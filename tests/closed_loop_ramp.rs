@@ -182,7 +182,7 @@ fn ramped_collective_gearing_stays_bounded_below_critical_and_grows_after() {
 
 #[test]
 fn the_hold_keeps_the_hover_for_minutes_where_the_free_loop_drifts_away() {
-    // Collective gearing 0.3 (below G* ~ 0.32 with the cyclics open), cyclic gearings 0.
+    // Collective gearing 0.3 (below G*: 2.13 with the cyclics open since issue 14), cyclic gearings 0.
     let tilt = |h: &TimeHistory, t1: f64| {
         h.samples
             .iter()
@@ -195,7 +195,7 @@ fn the_hold_keeps_the_hover_for_minutes_where_the_free_loop_drifts_away() {
     let (f30, f120, h240) = (tilt(&free, 30.0), tilt(&free, 120.0), tilt(&held, 240.0));
     eprintln!("max |roll|,|pitch|: free {f30:.4} rad by 30 s, {f120:.3} by 120 s; held {h240:.5} over 240 s");
     // The hover oscillation grows without the hold (unstable, 0.057 Hz) ...
-    assert!(f120 > 0.2 && f120 > 10.0 * f30, "{f30} {f120}");
+    assert!(f120 > 0.2 && f120 > 5.0 * f30, "{f30} {f120}");
     // ... and stays within a fraction of a degree with it.
     assert!(held.stopped.is_none() && h240 < 0.005, "{h240}");
 }

@@ -13,10 +13,13 @@ use std::sync::OnceLock;
 use biopilot::lti::{freq_response, poles, StateSpace};
 use biopilot::vehicle::*;
 
-/// The default vehicle with its rotor speed held (no drive-train or engine dynamics).
+/// The vehicle this path was found in: the rotor speed held (no drive-train or engine
+/// dynamics) and the lag damper at the 3000 N m s/rad assumed then (M1's 7000 damps the
+/// collective lag mode to near critical), with today's (M1) blade otherwise.
 fn constant_speed() -> Params {
     let mut p = Params::default();
     p.drive.enabled = false;
+    p.rotor.lag_damper = 3000.0;
     p
 }
 

@@ -5,15 +5,13 @@
 use biopilot::vehicle::layout::{P, PHI, U};
 use biopilot::vehicle::*;
 
-/// The mirror image of a state: lateral rigid-body states and the lateral-cyclic servo
-/// negated; blade, inflow (azimuth-frame), modal and drive states unchanged.
+/// The mirror image of a state: lateral rigid-body states negated; blade, inflow, servo
+/// (blade pitch in azimuth form: the same in the mirror), modal and drive states unchanged.
 fn mirror_state(l: &layout::Layout, x: &[f64]) -> Vec<f64> {
     let mut y = x.to_vec();
     for k in [U + 1, P, P + 2, PHI, PHI + 2, layout::POS + 1] {
         y[k] = -y[k];
     }
-    y[l.servo_pos(2)] = -y[l.servo_pos(2)];
-    y[l.servo_rate(2)] = -y[l.servo_rate(2)];
     y
 }
 
@@ -56,7 +54,8 @@ fn mirrored_rotor_gives_mirrored_trim_and_responses() {
     };
     close(ta.controls.theta_0, tb.controls.theta_0, "theta_0");
     close(ta.controls.theta_1s, tb.controls.theta_1s, "theta_1s");
-    close(ta.controls.theta_1c, -tb.controls.theta_1c, "theta_1c");
+    // In azimuth form (psi in the sense of rotation) the swashplate is the same.
+    close(ta.controls.theta_1c, tb.controls.theta_1c, "theta_1c");
     close(ta.controls.theta_tail, tb.controls.theta_tail, "theta_tail");
     close(ta.attitude.theta, tb.attitude.theta, "pitch");
     close(ta.attitude.phi, -tb.attitude.phi, "roll");
@@ -90,8 +89,7 @@ fn mirrored_rotor_gives_mirrored_trim_and_responses() {
     ] {
         // The mirrored model from the mirror image of the original's trim state.
         let l = layout::Layout::new(&p);
-        let mut cm = ta.controls;
-        cm.theta_1c = -cm.theta_1c;
+        let cm = ta.controls;
         let ya = run(&p, ta.controls, &ta.state, u, 1500);
         let yb = run(&q, cm, &mirror_state(&l, &ta.state), um, 1500);
         let (mut err, mut peak) = ([0.0f64; 12], [0.0f64; 12]);
