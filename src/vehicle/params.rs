@@ -402,8 +402,10 @@ impl Params {
     }
 
     /// The same model turning the other way, mirrored in the x-z plane: rotation
-    /// sense flipped, seats swapped (pilot <-> co-pilot at mirrored y), every lateral
-    /// mode-shape component and y position negated, Ixy = Iyz = 0 unchanged.
+    /// sense flipped, every y position (hub, seats, tail rotor, tailplane, fin) and
+    /// lateral mode-shape component negated (rotation shapes: x and z), fin incidence
+    /// negated; Ixy = Iyz = 0 unchanged. The pilot seat goes to the mirrored station
+    /// (the left seat), so its accelerations are the mirror of the original pilot's.
     pub fn mirrored(&self) -> Params {
         let mut p = self.clone();
         p.rotor.rotation = match self.rotor.rotation {
