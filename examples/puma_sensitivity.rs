@@ -5,7 +5,6 @@
 //! `cargo run --release --example puma_sensitivity`
 use biopilot::closed_loop::{axis_margin, default_pilot, mimo};
 use biopilot::lti::poles;
-use biopilot::vehicle::derivatives::residualize;
 use biopilot::vehicle::*;
 
 const BAND_HZ: (f64, f64) = (1.0, 20.0);
@@ -49,21 +48,13 @@ fn case(name: &str, p: Params) {
         .filter(|q| q.im == 0.0 && q.re.abs() > 0.3 && q.re.abs() < 20.0)
         .map(|q| format!("{:.2}", q.re))
         .collect();
-    // Hover oscillation from the residualized rigid-body model.
-    let names = sys.state_names().unwrap().to_vec();
-    let slow: Vec<usize> = derivatives::STATES
+    // Hover oscillations of the residualized rigid-body model (`puma derivatives`).
+    let d = derivatives_of(&sys, &t, &p, opt.azimuth_samples).expect("derivatives");
+    let osc: Vec<String> = d
+        .modes
         .iter()
-        .map(|n| names.iter().position(|s| s == n).unwrap())
-        .collect();
-    let (ar, _) = residualize(sys.a(), sys.b(), &slow).unwrap();
-    let ev = ar.eigenvalues().unwrap();
-    let osc: Vec<String> = ev
-        .iter()
-        .filter(|z| z.im > 0.0)
-        .map(|z| {
-            let wn = (z.re * z.re + z.im * z.im).sqrt();
-            format!("{:.3}/{:.2}", wn / (2.0 * std::f64::consts::PI), -z.re / wn)
-        })
+        .filter(|m| m.im > 0.0)
+        .map(|m| format!("{:.3}/{:.2}", m.freq_hz, m.damping))
         .collect();
     println!(
         "| {name} | {:.2} | {:.0} | {:.3} | {} | {} | {} | {} | {} | {} | {} |",
@@ -91,7 +82,9 @@ fn main() {
         f(&mut p);
         cases.push((n.into(), p));
     };
-    add("constant rotor speed (drive off)", &|p| p.drive.enabled = false);
+    add("constant rotor speed (drive off)", &|p| {
+        p.drive.enabled = false
+    });
     add("droop 2.5 %", &|p| p.engine.droop = 0.025);
     add("droop 10 %", &|p| p.engine.droop = 0.10);
     add("engine lead/lag 0.15/0.25 s", &|p| {
@@ -110,13 +103,19 @@ fn main() {
         p.drive.engine_inertia *= 2.0;
         p.set_drive_torsion_mode(params::DRIVE_TORSION_HZ, params::DRIVE_TORSION_DAMPING)
     });
-    add("torsion mode 2.5 Hz", &|p| p.set_drive_torsion_mode(2.5, 0.02));
-    add("torsion mode 6 Hz", &|p| p.set_drive_torsion_mode(6.0, 0.02));
+    add("torsion mode 2.5 Hz", &|p| {
+        p.set_drive_torsion_mode(2.5, 0.02)
+    });
+    add("torsion mode 6 Hz", &|p| {
+        p.set_drive_torsion_mode(6.0, 0.02)
+    });
     add("hub inertia 300 kg m^2", &|p| {
         p.rotor.hub_inertia = 300.0;
         p.set_drive_torsion_mode(params::DRIVE_TORSION_HZ, params::DRIVE_TORSION_DAMPING)
     });
-    add("lag damper 3000 (the old assumption)", &|p| p.rotor.lag_damper = 3000.0);
+    add("lag damper 3000 (the old assumption)", &|p| {
+        p.rotor.lag_damper = 3000.0
+    });
     add("anticlockwise (mirror image)", &|p| *p = p.mirrored());
     for (n, p) in cases {
         if only.is_empty() || only.iter().any(|o| n.contains(o.as_str())) {

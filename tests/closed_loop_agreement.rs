@@ -195,7 +195,8 @@ fn sim_equals_the_lockstep_node_cores_above_critical_and_both_grow() {
     let p = default_pilot().model;
     // 1.6 x the collective's critical gearing (cyclics at 1), from the linear analysis.
     let v = biopilot::closed_loop::default_vehicle().unwrap().model;
-    let m = biopilot::closed_loop::axis_margin(&v, &p, &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
+    let m =
+        biopilot::closed_loop::axis_margin(&v, &p, &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
     let (g_star, f_star) = (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap());
     let ch = if f_star > 2.0 { 2 } else { 1 };
     let g = [1.6 * g_star, 1.0, 1.0, 1.0];

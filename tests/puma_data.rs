@@ -98,7 +98,10 @@ fn research_puma_blade_matches_mbdyn_as330_csv_and_its_mass_table() {
     assert_eq!(r.blade_mass, m1(&c, "blade mass outboard of r = 0.28 m"));
     let s = r.blade_mass * r.blade_cg_from_hinge;
     assert!((s - m1(&c, "blade first mass moment about the flap hinge")).abs() < 1e-9);
-    assert_eq!(r.blade_inertia, m1(&c, "blade inertia about the flap hinge"));
+    assert_eq!(
+        r.blade_inertia,
+        m1(&c, "blade inertia about the flap hinge")
+    );
     let root = m1(&c, "blade root cut-out") / m1(&c, "main rotor radius (standard blade)");
     assert!((r.root_cutout - root).abs() < 1e-12);
     assert_eq!(r.rotation, biopilot::vehicle::RotationSense::Clockwise);
@@ -134,7 +137,11 @@ fn research_puma_blade_matches_mbdyn_as330_csv_and_its_mass_table() {
     let (_, il) = p.lag_hinge_moments();
     let zeta = r.lag_damper / (2.0 * il * p.lag_frequency_ratio_sq().sqrt() * r.omega);
     eprintln!("lag damping ratio at Omega = {}: {zeta}", r.omega);
-    assert!((p.rotor_polar_inertia() - r.hub_inertia - m1(&c, "rotor polar inertia (4 blades only)")).abs() < 2.0);
+    assert!(
+        (p.rotor_polar_inertia() - r.hub_inertia - m1(&c, "rotor polar inertia (4 blades only)"))
+            .abs()
+            < 2.0
+    );
 }
 
 #[test]
@@ -167,8 +174,14 @@ fn assumed_values_match_assumptions_csv() {
     let r = &p.rotor;
     assert_eq!(value(&a, "main_rotor", "hub_polar_inertia"), r.hub_inertia);
     assert_eq!(value(&a, "main_rotor", "tip_loss_factor_B"), r.tip_loss_b);
-    assert_eq!(value(&a, "drive", "engine_side_inertia"), p.drive.engine_inertia);
-    assert_eq!(value(&a, "drive", "tail_rotor_inertia"), p.drive.tail_rotor_inertia);
+    assert_eq!(
+        value(&a, "drive", "engine_side_inertia"),
+        p.drive.engine_inertia
+    );
+    assert_eq!(
+        value(&a, "drive", "tail_rotor_inertia"),
+        p.drive.tail_rotor_inertia
+    );
     assert!((value(&a, "drive", "torsion_mode") - p.drive_torsion_hz()).abs() < 1e-9);
     assert!((value(&a, "engine", "max_power") - 1e-3 * p.engine.max_torque * r.omega).abs() < 1e-6);
     assert_eq!(value(&a, "engine", "droop"), p.engine.droop);

@@ -1,75 +1,105 @@
-//! `vehicle::derivatives` (residualized linearization) against finite differences on
-//! the nonlinear model: the airframe held at the perturbed state, the rotor integrated
-//! to its periodic steady state, the free accelerations averaged over a revolution
-//! (`vehicle::held_accelerations`; no multiblade transform, no azimuth averaging of
-//! Jacobians, no residualization). Hover, SCAS off.
+//! `vehicle::derivatives` (static residualization of the multiblade, azimuth-averaged
+//! linearization) against finite differences on the nonlinear model that hold the same
+//! things (`vehicle::quasi_static_accelerations`: rigid body held at the perturbed state
+//! with a prescribed acceleration, everything else integrated to its periodic steady
+//! state, fixed point on the acceleration; no linearization, no multiblade transform,
+//! no azimuth averaging). Hover, SCAS off; the rotor speed governed (the default model)
+//! and held (the constant-speed model), which differ most in the yaw damping N_r.
 use biopilot::vehicle::layout::{P, U};
 use biopilot::vehicle::*;
 
-#[test]
-fn residualized_derivatives_match_finite_differences_of_the_nonlinear_model() {
-    let mut p = Params::default();
-    p.scas.enabled = false;
-    let t = trim(0.0, &p).unwrap();
+const ROWS: [&str; 6] = ["u_dot", "v_dot", "w_dot", "p_dot", "q_dot", "r_dot"];
+const COLS: [&str; 10] = ["u", "v", "w", "p", "q", "r", "th0", "th1s", "th1c", "th0T"];
+const REVS: usize = 8;
+
+/// Column `col` (0..6: u..r, 6..10: blade pitches) by central differences.
+fn fd_column(p: &Params, t: &Trim, col: usize) -> [f64; 6] {
+    let (plus, minus, h) = if col < 6 {
+        let idx = [U, U + 1, U + 2, P, P + 1, P + 2][col];
+        let h = if col < 3 { 0.5 } else { 0.01 };
+        (
+            quasi_static_accelerations(p, t, &[(idx, h)], [0.0; 4], REVS).unwrap(),
+            quasi_static_accelerations(p, t, &[(idx, -h)], [0.0; 4], REVS).unwrap(),
+            h,
+        )
+    } else {
+        let h = 0.005;
+        let mut c = [0.0; 4];
+        c[col - 6] = h;
+        let plus = quasi_static_accelerations(p, t, &[], c, REVS).unwrap();
+        c[col - 6] = -h;
+        let minus = quasi_static_accelerations(p, t, &[], c, REVS).unwrap();
+        (plus, minus, h)
+    };
+    std::array::from_fn(|r| (plus[r] - minus[r]) / (2.0 * h))
+}
+
+fn residualized(d: &Derivatives, row: usize, col: usize) -> f64 {
+    if col < 6 {
+        d.a[row][col]
+    } else {
+        d.b[row][col - 6]
+    }
+}
+
+/// Compares the columns `cols`; returns the worst error relative to the column's scale
+/// (largest |entry| of that column over the rows of one kind: forces or moments).
+fn compare(p: &Params, cols: &[usize], label: &str) -> (Derivatives, Vec<[f64; 6]>, f64) {
+    let t = trim(0.0, p).unwrap();
     let opt = LinearizeOptions {
         azimuth_samples: 8,
         ..Default::default()
     };
-    let d = derivatives(&t, &p, &opt).unwrap();
-    eprintln!("{}", serde_json::to_string_pretty(&d).unwrap());
-    let revs = 10;
-    // (state index in the layout, derivative column, step)
-    let states = [(U, 0, 1.0), (U + 1, 1, 1.0), (U + 2, 2, 0.5), (P, 3, 0.02), (P + 1, 4, 0.02), (P + 2, 5, 0.02)];
-    let mut checked = 0;
-    let mut report = Vec::new();
-    for (idx, col, h) in states {
-        let plus = held_accelerations(&p, &t, &[(idx, h)], [0.0; 4], revs).unwrap();
-        let minus = held_accelerations(&p, &t, &[(idx, -h)], [0.0; 4], revs).unwrap();
-        for row in 0..6 {
-            let fd = (plus[row] - minus[row]) / (2.0 * h);
-            report.push((row, col, d.a[row][col], fd));
+    let d = derivatives(&t, p, &opt).unwrap();
+    let mut worst: f64 = 0.0;
+    let mut fds = Vec::new();
+    for &col in cols {
+        let fd = fd_column(p, &t, col);
+        for half in [0..3, 3..6] {
+            let scale = half.clone().map(|r| fd[r].abs()).fold(0.0, f64::max);
+            for r in half {
+                let lin = residualized(&d, r, col);
+                let e = (lin - fd[r]).abs() / scale;
+                eprintln!(
+                    "{label} {:>5}/{:<4} residualized {lin:>12.5e}  finite difference {:>12.5e}  err/scale {e:.4}",
+                    ROWS[r], COLS[col], fd[r]
+                );
+                worst = worst.max(e);
+            }
         }
+        fds.push(fd);
     }
-    for (k, h) in [0.005, 0.005, 0.005, 0.005].iter().enumerate() {
-        let mut c = [0.0; 4];
-        c[k] = *h;
-        let plus = held_accelerations(&p, &t, &[], c, revs).unwrap();
-        c[k] = -h;
-        let minus = held_accelerations(&p, &t, &[], c, revs).unwrap();
-        for row in 0..6 {
-            let fd = (plus[row] - minus[row]) / (2.0 * h);
-            report.push((row, 8 + k, d.b[row][k], fd));
-        }
-    }
-    let names = ["u", "v", "w", "p", "q", "r", "phi", "theta", "th0", "th1s", "th1c", "th0T"];
-    let rows = ["u_dot", "v_dot", "w_dot", "p_dot", "q_dot", "r_dot"];
-    // The derivatives that carry the hover dynamics: each within 15 % of its finite
-    // difference (the residualization also lets the elastic modes deflect and the
-    // rotor speed droop, which the held evaluation does not).
-    let key = [
-        (0, 0), (2, 2), (4, 0), (4, 4), (3, 1), (3, 3), (5, 5), (1, 1), (0, 4), (3, 4),
-        (2, 8), (4, 9), (3, 10), (5, 11), (0, 9), (1, 10),
-    ];
-    for (row, col, lin, fd) in &report {
-        let is_key = key.contains(&(*row, *col));
-        eprintln!(
-            "{:>6}/{:<5} residualized {lin:>12.5e}  finite difference {fd:>12.5e}{}",
-            rows[*row],
-            names[*col],
-            if is_key { "  *" } else { "" }
-        );
-        if is_key {
-            assert!(
-                (lin - fd).abs() < 0.15 * fd.abs().max(1e-3),
-                "{}/{}: residualized {lin} vs finite difference {fd}",
-                rows[*row],
-                names[*col]
-            );
-            checked += 1;
-        }
-    }
-    assert_eq!(checked, key.len());
-    // Modes: the hover has the heave subsidence at Z_w (first-order, decoupled).
+    (d, fds, worst)
+}
+
+#[test]
+fn residualized_derivatives_match_quasi_static_finite_differences() {
+    let mut p = Params::default();
+    p.scas.enabled = false;
+    // Rotor speed governed: every stability column and every control column.
+    let all: Vec<usize> = (0..10).collect();
+    let (d, fd, worst) = compare(&p, &all, "governed");
+    assert_eq!(d.rotor_speed, "governed");
+    eprintln!("governed: worst error {worst:.4} of the column scale");
+    assert!(worst < 0.03, "governed: worst error {worst}");
+    // The rotor speed held (constant-speed model): the yaw-rate column and the collective
+    // and tail-rotor control columns, where the drive matters.
+    let mut q = p.clone();
+    q.drive.enabled = false;
+    let (dh, fdh, worst_h) = compare(&q, &[5, 6, 9], "held");
+    assert_eq!(dh.rotor_speed, "held");
+    eprintln!("held: worst error {worst_h:.4} of the column scale");
+    assert!(worst_h < 0.03, "held: worst error {worst_h}");
+    // Holding the rotor speed adds yaw damping (a yaw rate changes the rotor's speed
+    // relative to the air, and its torque change goes straight to the airframe); both
+    // methods see the same difference.
+    let (nr_g, nr_h) = (d.a[5][5], dh.a[5][5]);
+    eprintln!(
+        "N_r (r_dot/r): governed {nr_g:.4}, held {nr_h:.4}; finite differences {:.4}, {:.4}",
+        fd[5][5], fdh[0][5]
+    );
+    assert!(nr_h < 1.1 * nr_g, "held rotor speed damps yaw more");
+    // Modes: the hover has the heave subsidence near Z_w (first-order, decoupled).
     let heave = d
         .modes
         .iter()

@@ -36,12 +36,19 @@ fn trim_balances_the_torques_and_the_released_drive_stays_at_speed() {
     let (mut mean_r, mut mean_e, mut mean_shaft) = (0.0, 0.0, 0.0);
     let revs = 4 * t.steps_per_rev;
     for k in 0..revs {
-        m.derivative(0.0, &x, &Inceptors::default(), &mut dx).unwrap();
+        m.derivative(0.0, &x, &Inceptors::default(), &mut dx)
+            .unwrap();
         mean_r += dx[l.rotor_speed()] / revs as f64;
         mean_e += dx[l.engine_speed()] / revs as f64;
         mean_shaft += m.out.shaft_torque / revs as f64;
-        rk.step(&mut m, k as f64 * t.step_s, t.step_s, &mut x, &Inceptors::default())
-            .unwrap();
+        rk.step(
+            &mut m,
+            k as f64 * t.step_s,
+            t.step_s,
+            &mut x,
+            &Inceptors::default(),
+        )
+        .unwrap();
     }
     let scale = d.engine_torque_nm / p.rotor_polar_inertia(); // rad/s^2 of the full torque
     eprintln!("mean rotor accel {mean_r}, gearbox side {mean_e}, torque scale {scale}");
@@ -85,7 +92,10 @@ fn free_rotor_spin_down_balances_energy() {
     }
     let de = m.energy(0.0, &x) - e0;
     let omega = x[l.rotor_speed()];
-    eprintln!("spin-down: Omega {} -> {omega} rad/s, dE {de} J, work {work} J", p.rotor.omega);
+    eprintln!(
+        "spin-down: Omega {} -> {omega} rad/s, dE {de} J, work {work} J",
+        p.rotor.omega
+    );
     assert!(omega < p.rotor.omega - 0.5, "the free rotor must slow down");
     assert!(de < 0.0);
     assert!(
@@ -115,10 +125,11 @@ fn collective_step_droops_the_rotor_and_the_governor_recovers() {
         omega.push(x[l.rotor_speed()]);
     }
     let om0 = p.rotor.omega;
-    let (k_min, w_min) = omega
-        .iter()
-        .enumerate()
-        .fold((0, f64::INFINITY), |a, (k, &w)| if w < a.1 { (k, w) } else { a });
+    let (k_min, w_min) =
+        omega.iter().enumerate().fold(
+            (0, f64::INFINITY),
+            |a, (k, &w)| if w < a.1 { (k, w) } else { a },
+        );
     let last = omega[n - 1];
     let droop_max = om0 - w_min;
     let droop_end = om0 - last;
@@ -129,7 +140,10 @@ fn collective_step_droops_the_rotor_and_the_governor_recovers() {
         "collective +1 deg: min {w_min} rad/s at {} s, end {last} rad/s, droop max {droop_max} end {droop_end}, law {law}",
         k_min as f64 * dt
     );
-    assert!(droop_max > 0.05, "a collective step must droop the rotor speed");
+    assert!(
+        droop_max > 0.05,
+        "a collective step must droop the rotor speed"
+    );
     assert!(k_min > 500 && k_min < 4000, "the dip comes early");
     assert!(
         droop_end < 0.8 * droop_max,

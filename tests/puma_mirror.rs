@@ -96,7 +96,11 @@ fn mirrored_rotor_gives_mirrored_trim_and_responses() {
     close(ta.controls.theta_tail, tb.controls.theta_tail, "theta_tail");
     close(ta.attitude.theta, tb.attitude.theta, "pitch");
     close(ta.attitude.phi, -tb.attitude.phi, "roll");
-    close(ta.tail_thrust_n * 1e-3, tb.tail_thrust_n * 1e-3, "tail thrust, kN");
+    close(
+        ta.tail_thrust_n * 1e-3,
+        tb.tail_thrust_n * 1e-3,
+        "tail thrust, kN",
+    );
     close(
         ta.drive.engine_torque_nm * 1e-3,
         tb.drive.engine_torque_nm * 1e-3,
@@ -105,7 +109,11 @@ fn mirrored_rotor_gives_mirrored_trim_and_responses() {
     assert_eq!(mirror_state(&ta.state).len(), tb.state.len());
     // The clockwise SA330's tail rotor pushes left (above the c.g.): it hovers rolled
     // right, right side low (the mirror of the US types' left skid low).
-    assert!(ta.tail_thrust_n > 0.0 && ta.attitude.phi > 0.02, "hover roll {}", ta.attitude.phi);
+    assert!(
+        ta.tail_thrust_n > 0.0 && ta.attitude.phi > 0.02,
+        "hover roll {}",
+        ta.attitude.phi
+    );
     // The mirrored model from the mirror image of the original's trim state.
     let n = 1200;
     let ya = run(&p, ta.controls, &ta.state, 1.0, n);
@@ -119,7 +127,10 @@ fn mirrored_rotor_gives_mirrored_trim_and_responses() {
         }
     }
     for c in 0..17 {
-        eprintln!("ch {c}: err {:.3e} response {:.3e} size {:.3e}", err[c], peak[c], size[c]);
+        eprintln!(
+            "ch {c}: err {:.3e} response {:.3e} size {:.3e}",
+            err[c], peak[c], size[c]
+        );
         assert!(
             err[c] <= 1e-9 * (size[c] + 1e-3),
             "channel {c} not mirrored ({} vs size {})",
@@ -129,6 +140,10 @@ fn mirrored_rotor_gives_mirrored_trim_and_responses() {
     }
     // The lateral responses are not trivially zero.
     for c in LATERAL {
-        assert!(peak[c] > 1e-3, "channel {c}: no lateral response ({})", peak[c]);
+        assert!(
+            peak[c] > 1e-3,
+            "channel {c}: no lateral response ({})",
+            peak[c]
+        );
     }
 }

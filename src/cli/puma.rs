@@ -150,10 +150,18 @@ fn derivatives(a: &DerivativesArgs) -> Result<()> {
         }
         println!("{line}");
     }
-    let j = |m: &[[f64; 3]; 3]| format!("Ixx {:.0}, Iyy {:.0}, Izz {:.0}, Ixz {:.0}", m[0][0], m[1][1], m[2][2], -m[0][2]);
+    let j = |m: &[[f64; 3]; 3]| {
+        format!(
+            "Ixx {:.0}, Iyy {:.0}, Izz {:.0}, Ixz {:.0}",
+            m[0][0], m[1][1], m[2][2], -m[0][2]
+        )
+    };
     println!("inertia the model accelerates  {}", j(&d.model_inertia));
     println!("aircraft (H1, divides L M N)    {}", j(&d.aircraft_inertia));
-    println!("airframe's own (explicit blades) {}", j(&d.airframe_own_inertia));
+    println!(
+        "airframe's own (explicit blades) {}",
+        j(&d.airframe_own_inertia)
+    );
     println!(
         "steady rates: roll {:.4} rad/s per rad theta_1c, pitch {:.4} per rad theta_1s, yaw {:.4} per rad theta_0T",
         d.steady_roll_rate_per_lateral_cyclic,

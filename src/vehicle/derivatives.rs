@@ -8,9 +8,15 @@
 //! its quasi-static value, x_f = -A_ff^-1 (A_fs s + B_f u), so
 //!   A_r = A_ss - A_sf A_ff^-1 A_fs,  B_r = B_s - A_sf A_ff^-1 B_f
 //! (singular perturbation / static residualization; Padfield, *Helicopter Flight
-//! Dynamics*, ch. 4, "quasi-steady" rotor). The rotor speed is residualized too:
-//! quasi-statically it sits on the governor's droop law. Controls are blade
-//! pitches (theta_0, theta_1s, theta_1c, theta_0T, rad), not inceptors.
+//! Dynamics*, ch. 4, "quasi-steady" rotor). The fast states' equilibrium is the one
+//! with the airframe accelerating (their inertia coupling with the rigid body kept).
+//! The rotor speed is residualized too when it is free (`drive.enabled`): quasi-
+//! statically it sits on the governor's droop law ("governed"); with the constant-speed
+//! model (`--constant-rotor-speed`) the rotor speed and the drive and governor states
+//! are held at trim ("held", the textbook convention). `rotor_speed` in the output says
+//! which. Controls are blade pitches (theta_0, theta_1s, theta_1c, theta_0T, rad), not
+//! inceptors. `trim::quasi_static_accelerations` computes the same quantities on the
+//! nonlinear model without linearizing (the finite-difference check, tests/puma_derivatives.rs).
 //!
 //! Definitions (textbook, Padfield ch. 4): force derivatives per unit aircraft
 //! mass, X_u = (dX/du)/M_a (1/s) etc., which is what A_r's translational rows are
@@ -56,6 +62,8 @@ pub struct RigidMode {
 pub struct Derivatives {
     pub speed_kt: f64,
     pub scas: bool,
+    /// "governed" (free rotor speed, quasi-static on the droop law) or "held" (at trim).
+    pub rotor_speed: String,
     pub method: String,
     pub states: [&'static str; 8],
     pub controls: [&'static str; 4],
@@ -88,10 +96,18 @@ fn index_of(names: &[String], n: &str) -> Result<usize> {
         .ok_or_else(|| VehicleError::Linearization(format!("state {n} not in the linear model")))
 }
 
-/// Residualization of (A, B) onto the states `slow` (indices); returns (A_r, B_r).
-pub fn residualize(a: &Mat<f64>, b: &Mat<f64>, slow: &[usize]) -> Result<(Mat<f64>, Mat<f64>)> {
+/// Residualization of (A, B) onto the states `slow` (indices), the states `held` frozen at
+/// zero perturbation (rows and columns dropped); returns (A_r, B_r).
+pub fn residualize(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    slow: &[usize],
+    held: &[usize],
+) -> Result<(Mat<f64>, Mat<f64>)> {
     let n = a.nrows();
-    let fast: Vec<usize> = (0..n).filter(|k| !slow.contains(k)).collect();
+    let fast: Vec<usize> = (0..n)
+        .filter(|k| !slow.contains(k) && !held.contains(k))
+        .collect();
     let (ns, nf, nu) = (slow.len(), fast.len(), b.ncols());
     let aff = Mat::<f64>::from_fn(nf, nf, |i, j| a[(fast[i], fast[j])]);
     // Right-hand sides [A_fs B_f].
@@ -110,10 +126,16 @@ pub fn residualize(a: &Mat<f64>, b: &Mat<f64>, slow: &[usize]) -> Result<(Mat<f6
         ));
     }
     let ar = Mat::<f64>::from_fn(ns, ns, |i, j| {
-        a[(slow[i], slow[j])] - (0..nf).map(|k| a[(slow[i], fast[k])] * x[(k, j)]).sum::<f64>()
+        a[(slow[i], slow[j])]
+            - (0..nf)
+                .map(|k| a[(slow[i], fast[k])] * x[(k, j)])
+                .sum::<f64>()
     });
     let br = Mat::<f64>::from_fn(ns, nu, |i, j| {
-        b[(slow[i], j)] - (0..nf).map(|k| a[(slow[i], fast[k])] * x[(k, ns + j)]).sum::<f64>()
+        b[(slow[i], j)]
+            - (0..nf)
+                .map(|k| a[(slow[i], fast[k])] * x[(k, ns + j)])
+                .sum::<f64>()
     });
     Ok((ar, br))
 }
@@ -141,8 +163,7 @@ pub fn model_inertia(params: &Params, trim: &Trim) -> Result<Matrix3<f64>> {
                 x[k] = 0.0;
             }
         }
-        x[l.azimuth()] +=
-            s as f64 * 2.0 * std::f64::consts::PI / (l.n_blades * shifts) as f64;
+        x[l.azimuth()] += s as f64 * 2.0 * std::f64::consts::PI / (l.n_blades * shifts) as f64;
         let e0 = m.energy(0.0, &x);
         let kin = |w: [f64; 3]| {
             let mut y = x.clone();
@@ -176,12 +197,21 @@ pub fn model_inertia(params: &Params, trim: &Trim) -> Result<Matrix3<f64>> {
 fn eigenvector(a: &Mat<f64>, lam: Complex<f64>) -> Vec<Complex<f64>> {
     let n = a.nrows();
     let shift = lam + Complex::new(1e-9 * (1.0 + lam.norm()), 0.0);
-    let mut v: Vec<Complex<f64>> = (0..n).map(|i| Complex::new(1.0 + i as f64 * 0.1, 0.3)).collect();
+    let mut v: Vec<Complex<f64>> = (0..n)
+        .map(|i| Complex::new(1.0 + i as f64 * 0.1, 0.3))
+        .collect();
     for _ in 0..3 {
         let mut m: Vec<Vec<Complex<f64>>> = (0..n)
             .map(|i| {
                 (0..n)
-                    .map(|j| Complex::new(a[(i, j)], 0.0) - if i == j { shift } else { Complex::new(0.0, 0.0) })
+                    .map(|j| {
+                        Complex::new(a[(i, j)], 0.0)
+                            - if i == j {
+                                shift
+                            } else {
+                                Complex::new(0.0, 0.0)
+                            }
+                    })
                     .collect()
             })
             .collect();
@@ -212,7 +242,12 @@ fn eigenvector(a: &Mat<f64>, lam: Complex<f64>) -> Vec<Complex<f64>> {
             }
             v[r] = s / m[r][r];
         }
-        let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt().max(1e-300);
+        let norm = v
+            .iter()
+            .map(|z| z.norm_sqr())
+            .sum::<f64>()
+            .sqrt()
+            .max(1e-300);
         v.iter_mut().for_each(|z| *z /= norm);
     }
     v
@@ -271,6 +306,24 @@ pub fn derivatives(trim: &Trim, params: &Params, opt: &LinearizeOptions) -> Resu
     let mut p = params.clone();
     p.gearing = [1.0; 4];
     let sys = linearize(trim, &p, opt)?;
+    derivatives_of(&sys, trim, &p, opt.azimuth_samples)
+}
+
+/// Derivatives and modes from a linearization `sys` of `params` about `trim` (made with
+/// `azimuth_samples` azimuths; its input columns, inceptor rotations, are turned into
+/// blade pitch with `params`' gearing and sign map).
+pub fn derivatives_of(
+    sys: &crate::lti::StateSpace,
+    trim: &Trim,
+    params: &Params,
+    azimuth_samples: usize,
+) -> Result<Derivatives> {
+    let p = params.clone();
+    if p.gearing.iter().any(|g| *g == 0.0) {
+        return Err(VehicleError::Input(
+            "derivatives need a non-zero gearing on every axis".into(),
+        ));
+    }
     let names: Vec<String> = sys
         .state_names()
         .map(|n| n.to_vec())
@@ -279,11 +332,29 @@ pub fn derivatives(trim: &Trim, params: &Params, opt: &LinearizeOptions) -> Resu
         .iter()
         .map(|n| index_of(&names, n))
         .collect::<Result<_>>()?;
-    let (ar, br) = residualize(sys.a(), sys.b(), &slow)?;
+    // The constant-speed model keeps the drive and governor states at trim (zero rows).
+    const DRIVE: [&str; 5] = [
+        "rotor_speed",
+        "shaft_twist",
+        "gearbox_speed",
+        "engine_fuel_torque",
+        "engine_torque_lag",
+    ];
+    let governed = p.drive.enabled;
+    let held: Vec<usize> = if governed {
+        vec![]
+    } else {
+        DRIVE
+            .iter()
+            .map(|n| index_of(&names, n))
+            .collect::<Result<_>>()?
+    };
+    let (ar, br) = residualize(sys.a(), sys.b(), &slow, &held)?;
     // Inceptor columns -> blade pitch: command = G S inceptor, G = 1.
     let sg = signs(p.rotor.rotation.sign());
     let a: [[f64; 8]; 8] = std::array::from_fn(|i| std::array::from_fn(|j| ar[(i, j)]));
-    let b: [[f64; 4]; 8] = std::array::from_fn(|i| std::array::from_fn(|j| br[(i, j)] / sg[j]));
+    let b: [[f64; 4]; 8] =
+        std::array::from_fn(|i| std::array::from_fn(|j| br[(i, j)] / (sg[j] * p.gearing[j])));
     let jq = model_inertia(&p, trim)?;
     let af = &p.airframe;
     let jt = Matrix3::new(af.ixx, 0.0, -af.ixz, 0.0, af.iyy, 0.0, -af.ixz, 0.0, af.izz);
@@ -333,9 +404,15 @@ pub fn derivatives(trim: &Trim, params: &Params, opt: &LinearizeOptions) -> Resu
     Ok(Derivatives {
         speed_kt: trim.speed_kt,
         scas: p.scas.enabled,
+        rotor_speed: if governed { "governed" } else { "held" }.into(),
         method: format!(
-            "static residualization of the multiblade, azimuth-averaged linearization ({} azimuths, central differences) onto u, v, w, p, q, r, phi, theta; every other state (rotor, inflow, unsteady lift, servos, elastic modes, rotor speed, drive train, governor) quasi-static",
-            opt.azimuth_samples
+            "static residualization of the multiblade, azimuth-averaged linearization ({} azimuths, central differences) onto u, v, w, p, q, r, phi, theta; quasi-static (steady with the airframe accelerating): rotor, inflow, unsteady lift, servos, elastic modes{}",
+            azimuth_samples,
+            if governed {
+                ", rotor speed, drive train and governor (rotor speed governed: on the droop law)"
+            } else {
+                "; rotor speed, drive train and governor held at trim (constant-speed model)"
+            }
         ),
         states: STATES,
         controls: CONTROLS,

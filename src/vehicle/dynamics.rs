@@ -32,6 +32,11 @@ pub struct Outputs {
     /// Free rigid-body accelerations (u, v, w, p, q, r dots), FRD. With the
     /// airframe held these are the accelerations it would have if released.
     pub rigid_accel: [f64; 6],
+    /// With the airframe held: the rigid-body accelerations M_ss^-1 (F_s - M_sf z_f) with
+    /// the blades, modes and drive at their held accelerations z_f (M_ss: the rigid block
+    /// of the mass matrix, blades locked on their hinges), i.e. what the residualized
+    /// (quasi-static) model accelerates; otherwise equal to `rigid_accel`.
+    pub quasi_static_accel: [f64; 6],
     /// Specific force (accelerometer reading) at pilot and co-pilot seats, FRD.
     pub pilot_specific_force: V3,
     pub copilot_specific_force: V3,
@@ -87,6 +92,13 @@ pub struct Model {
     /// With `hold_airframe`: let the rotor speed, drive train and engine move
     /// (a rotor on a fixed airframe, e.g. a spin-down).
     pub free_drive: bool,
+    /// With `hold_airframe`: let the elastic modes move too (the rigid body alone held).
+    pub free_modes: bool,
+    /// With `hold_airframe`: a prescribed rigid-body acceleration of the held airframe
+    /// (u, v, w, p, q, r dots, FRD), felt by the held rotor, modes and drive through the
+    /// inertia coupling (the quasi-static derivatives' finite differences,
+    /// `trim::quasi_static_accelerations`). Zero by default.
+    pub held_accel: [f64; 6],
     /// Multiplies the lag damper; > 1 only while trim settles the slow lag mode.
     pub lag_damper_scale: f64,
     ws: Workspace,
@@ -145,7 +157,8 @@ impl Model {
         let nd = if params.drive.enabled { 2 } else { 0 };
         let nf = 6 + layout.n_modes + nd;
         let nz = nf + 2 * layout.n_blades;
-        let nb = 2 * layout.n_blades + nd;
+        // Largest held block: everything but the rigid body (`free_modes`).
+        let nb = nz - 6;
         let ws = Workspace {
             nf,
             nz,
@@ -165,6 +178,8 @@ impl Model {
             trim: Swashplate::default(),
             hold_airframe: false,
             free_drive: false,
+            free_modes: false,
+            held_accel: [0.0; 6],
             lag_damper_scale: 1.0,
             ws,
             out: Outputs::default(),
@@ -378,14 +393,8 @@ impl Model {
                 let (t, o) = (tr[j], om[j]);
                 let pj = mb * Vector6::new(t.x, t.y, t.z, o.x, o.y, o.z);
                 let ph = tb.transpose() * pj;
-                let (pj_t, pj_r) = (
-                    V3::new(pj[0], pj[1], pj[2]),
-                    V3::new(pj[3], pj[4], pj[5]),
-                );
-                let (ph_t, ph_r) = (
-                    V3::new(ph[0], ph[1], ph[2]),
-                    V3::new(ph[3], ph[4], ph[5]),
-                );
+                let (pj_t, pj_r) = (V3::new(pj[0], pj[1], pj[2]), V3::new(pj[3], pj[4], pj[5]));
+                let (ph_t, ph_r) = (V3::new(ph[0], ph[1], ph[2]), V3::new(ph[3], ph[4], ph[5]));
                 let row = nf + 2 * i + j;
                 for c in 0..nf {
                     ws.mass[row * nz + c] += ws.t[c].dot(&ph_t) + ws.r[c].dot(&ph_r);
@@ -441,7 +450,8 @@ impl Model {
         // torque and the tail rotor's drive on the gearbox side (relative coordinates:
         // the airframe takes these reactions through the rotor's equations).
         let twist_rate = omega_e - omega;
-        let shaft = p.drive.shaft_stiffness * x[l.shaft_twist()] + p.drive.shaft_damping * twist_rate;
+        let shaft =
+            p.drive.shaft_stiffness * x[l.shaft_twist()] + p.drive.shaft_damping * twist_rate;
         let gear = p.tail_gear_ratio();
         let omega_t = gear * omega_e;
         let (mut tail_thrust, mut tail_torque) = (0.0, 0.0);
@@ -524,22 +534,54 @@ impl Model {
                 ws.rhs[c] = 0.0;
             }
         }
+        // Held: the unknowns from `first` on move (blades; the drive if free; the modes
+        // if free), the rest are held at zero acceleration or at `held_accel` (rigid).
         let held = self.hold_airframe;
-        let first = if held && p.drive.enabled && !drive_held {
+        let first = if !held {
+            nf
+        } else if self.free_modes {
+            6
+        } else if p.drive.enabled && !drive_held {
             nfa
         } else {
             nf
         };
         let nbq = nz - first;
+        let mut quasi_static = [0.0; 6];
         if held {
+            // Only the lower triangle of the mass matrix is assembled.
             for a in 0..nbq {
-                ws.sub_rhs[a] = ws.rhs[first + a];
+                let row = first + a;
+                let mut f = ws.rhs[row];
+                for (c, acc) in self.held_accel.iter().enumerate() {
+                    f -= ws.mass[row * nz + c] * acc;
+                }
+                ws.sub_rhs[a] = f;
                 for bcol in 0..nbq {
-                    ws.sub[a * nbq + bcol] = ws.mass[(first + a) * nz + first + bcol];
+                    let col = first + bcol;
+                    ws.sub[a * nbq + bcol] = if col <= row {
+                        ws.mass[row * nz + col]
+                    } else {
+                        ws.mass[col * nz + row]
+                    };
                 }
             }
             if !cholesky_solve(&mut ws.sub, nbq, &mut ws.sub_rhs) {
                 return Err(VehicleError::Singular("blade block".into()));
+            }
+            let mut mss = [0.0; 36];
+            for a in 0..6 {
+                let mut f = ws.rhs[a];
+                for j in 0..nbq {
+                    f -= ws.mass[(first + j) * nz + a] * ws.sub_rhs[j];
+                }
+                quasi_static[a] = f;
+                for b in 0..=a {
+                    mss[a * 6 + b] = ws.mass[a * nz + b];
+                }
+            }
+            if !cholesky_solve(&mut mss, 6, &mut quasi_static) {
+                return Err(VehicleError::Singular("rigid-body block".into()));
             }
         }
         if !cholesky_solve(&mut ws.mass, nz, &mut ws.rhs) {
@@ -595,8 +637,9 @@ impl Model {
         if held {
             dx[PHI..POS + 3].iter_mut().for_each(|d| *d = 0.0);
             for kk in 0..l.n_modes {
-                dx[l.eta(kk)] = 0.0;
-                dx[l.eta_dot(kk)] = 0.0;
+                let free = self.free_modes;
+                dx[l.eta(kk)] = if free { x[l.eta_dot(kk)] } else { 0.0 };
+                dx[l.eta_dot(kk)] = if free { acc(6 + kk) } else { 0.0 };
             }
         } else {
             dx[PHI] = w.x + (w.y * sf + w.z * cf) * sth / cth;
@@ -661,6 +704,11 @@ impl Model {
         };
         self.out = Outputs {
             rigid_accel: [z[0], z[1], z[2], z[3], z[4], z[5]],
+            quasi_static_accel: if held {
+                quasi_static
+            } else {
+                [z[0], z[1], z[2], z[3], z[4], z[5]]
+            },
             pilot_specific_force: pilot_sf,
             copilot_specific_force: copilot_sf,
             thrust,
@@ -742,8 +790,7 @@ impl Model {
         if p.drive.enabled {
             let oe = x[l.engine_speed()];
             let tw = x[l.shaft_twist()];
-            e += 0.5 * p.gearbox_side_inertia() * oe * oe
-                + 0.5 * p.drive.shaft_stiffness * tw * tw;
+            e += 0.5 * p.gearbox_side_inertia() * oe * oe + 0.5 * p.drive.shaft_stiffness * tw * tw;
         }
         e
     }

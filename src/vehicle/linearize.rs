@@ -260,13 +260,9 @@ pub fn linearize(trim: &Trim, params: &Params, opt: &LinearizeOptions) -> Result
             let h = opt.rel_step * (1.0 + xm[j].abs());
             let x0 = xm[j];
             xm[j] = x0 + h;
-            let yp = eval(
-                &mut model, &l, &map, &xm, &u0, &mut buf, &mut dxr, &mut dp,
-            )?;
+            let yp = eval(&mut model, &l, &map, &xm, &u0, &mut buf, &mut dxr, &mut dp)?;
             xm[j] = x0 - h;
-            let ym = eval(
-                &mut model, &l, &map, &xm, &u0, &mut buf, &mut dxr, &mut dm,
-            )?;
+            let ym = eval(&mut model, &l, &map, &xm, &u0, &mut buf, &mut dxr, &mut dm)?;
             xm[j] = x0;
             for (row, &i) in map.keep.iter().enumerate() {
                 a[(row, col)] += w * (dp[i] - dm[i]) / (2.0 * h);

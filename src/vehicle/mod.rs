@@ -25,13 +25,13 @@ pub mod trim;
 pub mod unsteady;
 
 pub use controls::{Inceptors, Swashplate};
+pub use derivatives::{derivatives, derivatives_of, Derivatives};
 pub use dynamics::{Model, Outputs};
 pub use error::{Result, VehicleError};
 pub use integrator::Rk4;
 pub use linearize::{linearize, model_file, LinearizeOptions};
-pub use derivatives::{derivatives, Derivatives};
 pub use params::{InflowModel, Params, RotationSense};
 pub use trim::{
-    flight_123_target, held_accelerations, research_puma, rotor_trim, trim, trim_with, RotorTrim,
-    RotorTrimTarget, Trim, TrimOptions,
+    flight_123_target, quasi_static_accelerations, research_puma, rotor_trim, trim, trim_with,
+    RotorTrim, RotorTrimTarget, Trim, TrimOptions,
 };

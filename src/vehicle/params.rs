@@ -761,7 +761,10 @@ impl Params {
         let r = &self.rotor;
         let d = r.hinge_offset - r.lag_hinge_offset;
         let s = r.blade_mass * r.blade_cg_from_hinge;
-        (s + r.blade_mass * d, r.blade_inertia + 2.0 * d * s + r.blade_mass * d * d)
+        (
+            s + r.blade_mass * d,
+            r.blade_inertia + 2.0 * d * s + r.blade_mass * d * d,
+        )
     }
 
     /// Rotating lag frequency ratio squared on a fixed hub:

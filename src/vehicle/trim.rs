@@ -171,7 +171,13 @@ fn unknowns_to(model: &mut Model, y: &[f64; 6], speed: f64, x: &mut [f64]) {
 
 /// Sets the drive-train and governor states for the mean torques `q_main`, `q_tail`
 /// (torque balance at the nominal speed); returns the engine torque.
-fn set_drive(p: &Params, l: &super::layout::Layout, q_main: f64, q_tail: f64, x: &mut [f64]) -> f64 {
+fn set_drive(
+    p: &Params,
+    l: &super::layout::Layout,
+    q_main: f64,
+    q_tail: f64,
+    x: &mut [f64],
+) -> f64 {
     let omega = p.rotor.omega;
     let q_e = q_main + p.tail_gear_ratio() * q_tail;
     x[l.rotor_speed()] = omega;
@@ -568,14 +574,23 @@ pub fn momentum_lambda(ct: f64, mu: f64, mu_z: f64) -> f64 {
     lam
 }
 
-/// Quasi-static free accelerations (u, v, w, p, q, r dots, FRD) of the airframe held at
-/// the trim state with `state` perturbations (index, increment) and blade-pitch
-/// increments `controls` (theta_0, theta_1s, theta_1c, theta_0T, rad): the rotor,
-/// inflow, unsteady lift and servos are integrated to their periodic steady state
-/// over `settle_revs` revolutions (rotor speed held), then the accelerations are
-/// averaged over one revolution. A finite difference of two such evaluations is a
-/// quasi-static derivative of the nonlinear model, independent of the linearization.
-pub fn held_accelerations(
+/// Quasi-static rigid-body accelerations (u, v, w, p, q, r dots, FRD) of the nonlinear
+/// model at the trim state with `state` perturbations (index, increment) and blade-pitch
+/// increments `controls` (theta_0, theta_1s, theta_1c, theta_0T, rad), computed the way
+/// the residualization of `derivatives` defines them but without any linearization,
+/// multiblade transform or azimuth averaging: the rigid body is held at the perturbed
+/// state and given a prescribed acceleration a (`Model::held_accel`); everything else
+/// (blades, unsteady lift, inflow, servos, elastic modes, and the rotor speed, drive train
+/// and governor when `params.drive.enabled`, else the rotor speed is held) is integrated
+/// to its periodic steady state over `settle_revs` revolutions under it; the one-revolution
+/// mean of `Outputs::quasi_static_accel` (the rigid block's acceleration with the rest at
+/// their steady accelerations) gives the next a, to the fixed point a = mean(...) (the
+/// residualized model: fast states steady, the airframe accelerating with the blades'
+/// inertia on it). The fixed point contracts by the rotor's share of the inertia coupling
+/// (~0.1 per iteration); `FIXED_POINT_ITERATIONS` iterations.
+/// A finite difference of two such evaluations is a quasi-static derivative of the
+/// nonlinear model, independent of the linearization.
+pub fn quasi_static_accelerations(
     params: &Params,
     trim: &Trim,
     state: &[(usize, f64)],
@@ -586,6 +601,8 @@ pub fn held_accelerations(
     let c = trim.controls.to_array();
     model.trim = Swashplate::from_array(std::array::from_fn(|k| c[k] + controls[k]));
     model.hold_airframe = true;
+    model.free_modes = true;
+    model.free_drive = params.drive.enabled;
     let l = *model.layout();
     if trim.state.len() != l.len {
         return Err(VehicleError::Input(
@@ -599,18 +616,30 @@ pub fn held_accelerations(
     let mut rk = Rk4::new(l.len);
     let (steps, dt) = (trim.steps_per_rev, trim.step_s);
     let u = Inceptors::default();
-    for k in 0..settle_revs * steps {
-        rk.step(&mut model, k as f64 * dt, dt, &mut x, &u)?;
-    }
     let mut mean = [0.0; 6];
-    for k in 0..steps {
-        rk.step(&mut model, k as f64 * dt, dt, &mut x, &u)?;
-        for (m, v) in mean.iter_mut().zip(model.out.rigid_accel) {
-            *m += v / steps as f64;
+    for it in 0..FIXED_POINT_ITERATIONS {
+        let revs = if it == 0 {
+            settle_revs
+        } else {
+            settle_revs.div_ceil(2)
+        };
+        for k in 0..revs * steps {
+            rk.step(&mut model, k as f64 * dt, dt, &mut x, &u)?;
         }
+        mean = [0.0; 6];
+        for k in 0..steps {
+            rk.step(&mut model, k as f64 * dt, dt, &mut x, &u)?;
+            for (m, v) in mean.iter_mut().zip(model.out.quasi_static_accel) {
+                *m += v / steps as f64;
+            }
+        }
+        model.held_accel = mean;
     }
     Ok(mean)
 }
+
+/// Iterations of the fixed point in [`quasi_static_accelerations`].
+pub const FIXED_POINT_ITERATIONS: usize = 4;
 
 /// An isolated-rotor trim target (wind-tunnel style, airframe held): flight speed,
 /// shaft angle (positive aft, i.e. -6 deg is the shaft tilted 6 deg forward of the
