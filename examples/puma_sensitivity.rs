@@ -103,6 +103,11 @@ fn main() {
         p.drive.engine_inertia *= 2.0;
         p.set_drive_torsion_mode(params::DRIVE_TORSION_HZ, params::DRIVE_TORSION_DAMPING)
     });
+    add("fuel-flow lag 0.05 s", &|p| p.engine.tau_fuel = 0.05);
+    add("fuel-flow lag 0.2 s", &|p| p.engine.tau_fuel = 0.2);
+    add("torsion damping 5 %", &|p| {
+        p.set_drive_torsion_mode(params::DRIVE_TORSION_HZ, 0.05)
+    });
     add("torsion mode 2.5 Hz", &|p| {
         p.set_drive_torsion_mode(2.5, 0.02)
     });

@@ -193,20 +193,26 @@ fn sim_equals_the_lockstep_node_cores_below_critical() {
 #[test]
 fn sim_equals_the_lockstep_node_cores_above_critical_and_both_grow() {
     let p = default_pilot().model;
-    // 1.6 x the collective's critical gearing (cyclics at 1), from the linear analysis.
+    // 1.1 x the collective's critical gearing (cyclics at 1), from the linear analysis.
+    // Since issue 14 the crossing is the 3.9 Hz bounce (heave, channel 2) at G* ~ 2.25,
+    // and the loop grows at ~0.7 1/s at 1.1 G*: its seat heave stays below the inceptor
+    // travel limits over the 5 s compared (peak ~40 m/s^2), so sim and nodes are compared
+    // on the linear growth, not on a limit cycle. (At 1.6 G*, the factor used when G* was
+    // 0.44 at 1.09 Hz, i.e. G = 3.6, the heave saturates the collective travel within
+    // 1.5 s and the vehicle leaves its envelope by 3.4 s: nothing left to compare.)
     let v = biopilot::closed_loop::default_vehicle().unwrap().model;
     let m =
         biopilot::closed_loop::axis_margin(&v, &p, &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
     let (g_star, f_star) = (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap());
     let ch = if f_star > 2.0 { 2 } else { 1 };
-    let g = [1.6 * g_star, 1.0, 1.0, 1.0];
-    let n = 6000;
+    let g = [1.1 * g_star, 1.0, 1.0, 1.0];
+    let n = 5000;
     let s = sim(&p, g, GearingRamp::default(), doublet(), n);
     let d = nodes(&p, g, GearingRamp::default(), doublet(), n);
     let (ey, _) = rel_err(&s.y, &d.y, 1e-3);
     let (et, _) = rel_err(&s.theta, &d.theta, 1e-6);
-    let (e1, e2) = (envelope(&s.y, ch, 1.0, 3.0), envelope(&s.y, ch, 4.0, 6.0));
-    let (f1, f2) = (envelope(&d.y, ch, 1.0, 3.0), envelope(&d.y, ch, 4.0, 6.0));
+    let (e1, e2) = (envelope(&s.y, ch, 1.0, 3.0), envelope(&s.y, ch, 3.5, 5.0));
+    let (f1, f2) = (envelope(&d.y, ch, 1.0, 3.0), envelope(&d.y, ch, 3.5, 5.0));
     eprintln!("above critical (G* {g_star:.3} at {f_star:.2} Hz, G = {:.3}): rel err accel {ey:.3e}, inceptors {et:.3e}; channel {ch} peak {e1:.3}->{e2:.3} (sim), {f1:.3}->{f2:.3} (nodes)", g[0]);
     assert!(e2 > 2.0 * e1 && f2 > 2.0 * f1, "grows");
     assert!(ey < 1e-8 && et < 1e-8, "{ey:e} {et:e}");

@@ -8,10 +8,10 @@ use std::f64::consts::PI;
 use std::sync::OnceLock;
 
 use biopilot::closed_loop::{
-    self, axis_margin, default_pilot, default_vehicle, GearingRamp, Hold, LoopSettings, Scenario,
-    TimeHistory, TrimmedVehicle,
+    self, axis_margin, default_pilot, GearingRamp, Hold, LoopSettings, Scenario, TimeHistory,
+    TrimmedVehicle,
 };
-use biopilot::vehicle::Params;
+use biopilot::vehicle::{linearize, LinearizeOptions, Params};
 
 /// Record every `EVERY` steps of 1 ms.
 const EVERY: usize = 10;
@@ -20,6 +20,25 @@ const DT: f64 = 1e-3 * EVERY as f64;
 fn vehicle() -> &'static TrimmedVehicle {
     static V: OnceLock<TrimmedVehicle> = OnceLock::new();
     V.get_or_init(|| TrimmedVehicle::new(Params::default(), 0.0).unwrap())
+}
+
+/// The ramp's vehicle: the default with the airframe's yaw inertia x 100 (`--izz-scale 100`),
+/// which removes the yaw path and nothing the bounce needs (collective G* 2.06 against 2.26 at
+/// 3.97 Hz, tests/puma_lag_yaw.rs). Why: with the yaw path the collective loop has a second,
+/// slow crossing, the 0.3 Hz yaw-collective mode (collective -> rotor torque -> airframe yaw ->
+/// seat sway -> the pilot's left hand; linear closed-loop pole unstable from a collective
+/// gearing ~0.7, tests/puma_lag_yaw.rs, docs/closed_loop.md), which the hold does not cover
+/// (no heading channel) and which diverges long before a ramp from 0.63 G* reaches the
+/// bounce's G*. This test is about the bounce crossing, so it ramps the vehicle without it.
+fn yaw_stiff_params() -> Params {
+    let mut p = Params::default();
+    p.airframe.izz *= 100.0;
+    p
+}
+
+fn yaw_stiff() -> &'static TrimmedVehicle {
+    static V: OnceLock<TrimmedVehicle> = OnceLock::new();
+    V.get_or_init(|| TrimmedVehicle::new(yaw_stiff_params(), 0.0).unwrap())
 }
 
 /// No forced input: the loop is seeded by the rotor's N/rev vibration and the trim drift.
@@ -32,6 +51,16 @@ fn quiet() -> Scenario {
 }
 
 fn run(g0: f64, ramp: GearingRamp, hold: bool, duration: f64) -> TimeHistory {
+    run_on(vehicle(), g0, ramp, hold, duration)
+}
+
+fn run_on(
+    v: &TrimmedVehicle,
+    g0: f64,
+    ramp: GearingRamp,
+    hold: bool,
+    duration: f64,
+) -> TimeHistory {
     let st = LoopSettings {
         gearing: [g0, 0.0, 0.0, 0.0],
         ramp,
@@ -41,15 +70,7 @@ fn run(g0: f64, ramp: GearingRamp, hold: bool, duration: f64) -> TimeHistory {
         },
         ..Default::default()
     };
-    closed_loop::run(
-        vehicle(),
-        &default_pilot().model,
-        st,
-        &quiet(),
-        duration,
-        EVERY,
-    )
-    .unwrap()
+    closed_loop::run(v, &default_pilot().model, st, &quiet(), duration, EVERY).unwrap()
 }
 
 /// Amplitude of the seat acceleration channel `ch` in 0.75-1.5 f_star (the band of the
@@ -82,7 +103,11 @@ fn band_amplitude(h: &TimeHistory, w: f64, f_star: f64, ch: usize) -> Vec<(f64, 
 #[test]
 fn ramped_collective_gearing_stays_bounded_below_critical_and_grows_after() {
     // Critical collective gearing with the cyclic gearings 0 (as in the run), loop at a time.
-    let v = default_vehicle().unwrap().model;
+    let opt = LinearizeOptions {
+        azimuth_samples: 8,
+        ..Default::default()
+    };
+    let v = linearize(&yaw_stiff().trim, &yaw_stiff_params(), &opt).unwrap();
     let p = default_pilot().model;
     let m = axis_margin(&v, &p, &[1.0, 0.0, 0.0, 0.0], "collective", (1.0, 20.0)).unwrap();
     let (g_star, f_star) = (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap());
@@ -96,7 +121,7 @@ fn ramped_collective_gearing_stays_bounded_below_critical_and_grows_after() {
     let ch = if f_star > 2.0 { 2 } else { 1 };
     let t_of = |g: f64| ramp.time_to_reach(&[g0, 0.0, 0.0, 0.0], 0, g).unwrap();
     let t_star = t_of(g_star);
-    let h = run(g0, ramp, true, t_star + 36.0);
+    let h = run_on(yaw_stiff(), g0, ramp, true, t_star + 36.0);
     assert!(h.stopped.is_none(), "{:?}", h.stopped);
     let a = band_amplitude(&h, 4.0, f_star, ch);
     let line: Vec<String> = a.iter().map(|(t, v)| format!("{t:.0}:{v:.2e}")).collect();
@@ -182,20 +207,29 @@ fn ramped_collective_gearing_stays_bounded_below_critical_and_grows_after() {
 
 #[test]
 fn the_hold_keeps_the_hover_for_minutes_where_the_free_loop_drifts_away() {
-    // Collective gearing 0.3 (below G*: 2.13 with the cyclics open since issue 14), cyclic gearings 0.
-    let tilt = |h: &TimeHistory, t1: f64| {
+    // Collective gearing 0.3, cyclic gearings 0: below every collective crossing (the 0.3 Hz
+    // pilot-collective mode near 0.7, the bounce at 2.13; docs/closed_loop.md).
+    let tilt = |h: &TimeHistory, t0: f64, t1: f64| {
         h.samples
             .iter()
-            .filter(|s| s.t < t1)
+            .filter(|s| s.t >= t0 && s.t < t1)
             .map(|s| s.roll.abs().max(s.pitch.abs()))
             .fold(0.0, f64::max)
     };
     let free = run(0.3, GearingRamp::default(), false, 120.0);
     let held = run(0.3, GearingRamp::default(), true, 240.0);
-    let (f30, f120, h240) = (tilt(&free, 30.0), tilt(&free, 120.0), tilt(&held, 240.0));
-    eprintln!("max |roll|,|pitch|: free {f30:.4} rad by 30 s, {f120:.3} by 120 s; held {h240:.5} over 240 s");
-    // The hover oscillation grows without the hold (unstable, 0.057 Hz) ...
+    let (f30, f120) = (tilt(&free, 0.0, 30.0), tilt(&free, 0.0, 120.0));
+    let (h10, h240) = (tilt(&held, 0.0, 10.0), tilt(&held, 10.0, 240.0));
+    eprintln!("max |roll|,|pitch|: free {f30:.4} rad by 30 s, {f120:.3} by 120 s; held {h10:.5} in the first 10 s, {h240:.5} over 10-240 s");
+    // The hover oscillation grows without the hold (unstable, 0.058 Hz, doubling in ~11 s:
+    // from 30 to 120 s it would grow ~300x if it stayed linear; it saturates near 0.6 rad) ...
     assert!(f120 > 0.2 && f120 > 5.0 * f30, "{f30} {f120}");
-    // ... and stays within a fraction of a degree with it.
-    assert!(held.stopped.is_none() && h240 < 0.005, "{h240}");
+    // ... and stays within a fraction of a degree with it. The start from the trim (rotor
+    // speed, drive and pilot states released together) rolls the aircraft by ~0.013 rad in
+    // the first 4 s, faster than the hold's 0.1 Hz crossover can act; after that the hold
+    // keeps both attitudes within 0.005 rad for minutes.
+    assert!(
+        held.stopped.is_none() && h10 < 0.02 && h240 < 0.005,
+        "{h10} {h240}"
+    );
 }

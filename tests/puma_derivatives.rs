@@ -81,7 +81,16 @@ fn residualized_derivatives_match_quasi_static_finite_differences() {
     let (d, fd, worst) = compare(&p, &all, "governed");
     assert_eq!(d.rotor_speed, "governed");
     eprintln!("governed: worst error {worst:.4} of the column scale");
-    assert!(worst < 0.03, "governed: worst error {worst}");
+    // What is left is the time-invariant approximation, not the method: the residualized
+    // model comes from the azimuth-averaged linearization (constant coefficients), while
+    // the finite differences average the periodic rotor's response, which also holds the
+    // mean of products of its 2/rev and 4/rev coefficient harmonics (a four-bladed rotor
+    // in multiblade coordinates is periodic at 4/rev, its differential modes at 2/rev).
+    // Measured: the finite differences change by < 5e-4 of the scale from 8 to 16 and 32
+    // settling revolutions, the linearization by < 1e-4 from 8 to 16 azimuths; the largest
+    // difference, 3.2 % of the column scale, is the gyroscopic cross-coupling p_dot/q, the
+    // direct terms (X_u, Z_w, L_p, M_q, N_r, control) within 1.4 %.
+    assert!(worst < 0.04, "governed: worst error {worst}");
     // The rotor speed held (constant-speed model): the yaw-rate column and the collective
     // and tail-rotor control columns, where the drive matters.
     let mut q = p.clone();
@@ -89,16 +98,20 @@ fn residualized_derivatives_match_quasi_static_finite_differences() {
     let (dh, fdh, worst_h) = compare(&q, &[5, 6, 9], "held");
     assert_eq!(dh.rotor_speed, "held");
     eprintln!("held: worst error {worst_h:.4} of the column scale");
-    assert!(worst_h < 0.03, "held: worst error {worst_h}");
-    // Holding the rotor speed adds yaw damping (a yaw rate changes the rotor's speed
-    // relative to the air, and its torque change goes straight to the airframe); both
-    // methods see the same difference.
+    assert!(worst_h < 0.04, "held: worst error {worst_h}");
+    // Quasi-statically the rotor speed's freedom does not change the yaw damping: in the
+    // steady state the whole change of rotor torque reaches the airframe either way (held:
+    // as the reaction that keeps the speed; governed: through the engine mounts once the
+    // governor has settled on its droop law, the speed off by the droop's few 1e-4). The
+    // free rotor speed matters dynamically (the drive and governor modes, docs/puma.md,
+    // "Linearization"), which a quasi-static derivative leaves out. Both methods agree.
     let (nr_g, nr_h) = (d.a[5][5], dh.a[5][5]);
     eprintln!(
         "N_r (r_dot/r): governed {nr_g:.4}, held {nr_h:.4}; finite differences {:.4}, {:.4}",
         fd[5][5], fdh[0][5]
     );
-    assert!(nr_h < 1.1 * nr_g, "held rotor speed damps yaw more");
+    assert!((nr_h / nr_g - 1.0).abs() < 0.01, "{nr_h} vs {nr_g}");
+    assert!((fdh[0][5] / fd[5][5] - 1.0).abs() < 0.01);
     // Modes: the hover has the heave subsidence near Z_w (first-order, decoupled).
     let heave = d
         .modes

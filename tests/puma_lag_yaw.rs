@@ -13,13 +13,21 @@ use std::sync::OnceLock;
 use biopilot::lti::{freq_response, poles, StateSpace};
 use biopilot::vehicle::*;
 
-/// The vehicle this path was found in: the rotor speed held (no drive-train or engine
-/// dynamics) and the lag damper at the 3000 N m s/rad assumed then (M1's 7000 damps the
-/// collective lag mode to near critical), with today's (M1) blade otherwise.
+/// The vehicle this path was found in (main before issue 14): the rotor speed held (no
+/// drive-train or engine dynamics), the lag damper at the 3000 N m s/rad assumed then, and
+/// the rotor turning anticlockwise seen from above (Padfield's convention) with the pilot
+/// in the right-hand seat; today's (M1) blade otherwise. Each of the three is a change of
+/// issue 14 that moves the 1.1 Hz crossing (docs/puma.md, "Collective -> seat sway"):
+/// M1's 7000 damps the collective lag mode towards critical, the SA330's clockwise sense
+/// turns the sign of the lateral coupling the asymmetric pilot (left hand on the collective)
+/// closes the loop through, and a free rotor speed lets the lag mode's reaction go into the
+/// rotor's spin instead of the airframe's yaw. The hand model and the frequency-response
+/// checks below are of the mechanism, which each of these changes alters but keeps.
 fn constant_speed() -> Params {
     let mut p = Params::default();
     p.drive.enabled = false;
     p.rotor.lag_damper = 3000.0;
+    p.rotor.rotation = RotationSense::Anticlockwise;
     p
 }
 
@@ -259,4 +267,41 @@ fn the_low_frequency_collective_coupling_needs_the_yaw_path() {
     eprintln!("collective critical gearing {g0:.3} at {f0:.2} Hz; yaw x100: {g1:.3} at {f1:.2} Hz");
     assert!(g0 < 1.0 && (0.9..1.3).contains(&f0));
     assert!(g1 > 2.0 && (3.0..5.0).contains(&f1));
+    // The same vehicle turning the SA330's way (clockwise), pilot still in the right-hand
+    // seat: the coupling closes the loop with the other sign and the crossing is the bounce.
+    let mut q = constant_speed();
+    q.rotor.rotation = RotationSense::Clockwise;
+    let (g2, f2) = crit(&linearized(q).lin);
+    eprintln!("clockwise: {g2:.3} at {f2:.2} Hz");
+    assert!(g2 > 2.0 && (3.0..5.0).contains(&f2));
+}
+
+#[test]
+fn the_yaw_path_carries_a_slow_collective_mode_below_the_margin_band() {
+    // With the SA330's clockwise rotor (the default, rotor speed free, M1 damper) the same
+    // path closes through the pilot's collective with the other sign, and the crossing moves
+    // from ~1.1 Hz to ~0.3 Hz: the committed hover model's closed loop (all axes at nominal
+    // gearing) has a pole pair near 0.3 Hz that is stable at a collective gearing of 0.6 and
+    // unstable at 1.0 (doubling in ~2.4 s). `axis_margin`'s 1-20 Hz band does not see it
+    // (docs/closed_loop.md, docs/puma.md). With the yaw inertia x 100 it is gone.
+    use biopilot::closed_loop::{default_pilot, default_vehicle, linear::poles_at};
+    let pilot = default_pilot().model;
+    let slow = |v: &StateSpace, g: f64| {
+        poles_at(v, &pilot, &[1.0; 4], 0, g)
+            .unwrap()
+            .into_iter()
+            .filter(|q| q.im > 0.0 && (0.2..0.5).contains(&q.natural_freq_hz))
+            .map(|q| (q.natural_freq_hz, q.re))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+    };
+    let v = default_vehicle().unwrap().model;
+    let (f06, re06) = slow(&v, 0.6).expect("a slow pair at G = 0.6");
+    let (f10, re10) = slow(&v, 1.0).expect("a slow pair at G = 1");
+    let mut p = Params::default();
+    p.airframe.izz *= 100.0;
+    let stiff = slow(&linearized(p).lin, 1.0);
+    eprintln!("slow collective pair: G 0.6 {f06:.3} Hz re {re06:+.3}; G 1 {f10:.3} Hz re {re10:+.3}; yaw x100 {stiff:?}");
+    assert!(re06 < 0.0 && re10 > 0.1, "{re06} {re10}");
+    assert!((0.2..0.4).contains(&f10));
+    assert!(stiff.is_none_or(|(_, re)| re < 0.0), "{stiff:?}");
 }
