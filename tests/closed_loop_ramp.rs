@@ -126,7 +126,7 @@ fn ramped_collective_gearing_stays_bounded_below_critical_and_grows_after() {
     let a = band_amplitude(&h, 4.0, f_star, ch);
     let line: Vec<String> = a.iter().map(|(t, v)| format!("{t:.0}:{v:.2e}")).collect();
     eprintln!(
-        "G* {g_star:.4} at {f_star:.3} Hz, reached at t = {t_star:.1} s; accel_y 0.75-1.5 Hz: {}",
+        "G* {g_star:.4} at {f_star:.3} Hz, reached at t = {t_star:.1} s; channel {ch}, 0.75-1.5 f*: {}",
         line.join(" ")
     );
     // Below 0.9 G* (after the first windows of the start transient) the loop is bounded:
@@ -137,7 +137,15 @@ fn ramped_collective_gearing_stays_bounded_below_critical_and_grows_after() {
         .map(|x| x.1)
         .collect();
     assert!(below.len() >= 3, "{below:?}");
-    assert!(below.windows(2).all(|w| w[1] <= 1.05 * w[0]), "{below:?}");
+    // On the yaw-stiff vehicle the loop below critical decays from the start transient
+    // (1.3e-3 m/s^2 in the first window) to the round-off floor (1e-9..3e-7 m/s^2 in this
+    // band), where window-to-window ratios measure rounding, not growth: bounded means
+    // staying three orders below the start, which a growing mode would not.
+    assert!(
+        below.iter().all(|v| *v <= 1e-3 * a[0].1),
+        "{below:?} vs {}",
+        a[0].1
+    );
     // The amplitude turns from decay to growth where the gearing passes G* (4 s windows:
     // within 6 s, i.e. 0.03 of gearing), then grows by orders of magnitude.
     let (k_min, &(t_min, floor)) = a
