@@ -17,7 +17,7 @@ pilot_node runs the modal kernel (z = T^-1 x); their rounding differs by ~1e-16 
 and the loop carries it along with the signal (tests/closed_loop_agreement.rs measures
 ~1e-12 in process).
 
-Three runs: the collective gearing at 0.7 x and at 1.6 x the critical gearing that
+Three runs: the collective gearing at 0.3 and at 1.1 x the critical gearing that
 `biopilot margin` reports for this pilot (cyclic gearings 1): below it the doublet's
 response decays, above it both loops grow alike; and a collective gearing ramp
 (puma_node `gearing_ramp.*`, `biopilot sim --gearing-ramp`) with the hover hold on
@@ -200,22 +200,26 @@ def main():
     dp = DomainParticipant(0)
     accel_reader = DataReader(dp, Topic(dp, "rt/cockpit/accel", m.AccelStamped), qos=_qos(True, 20000))
     inc_reader = DataReader(dp, Topic(dp, "rt/pilot/inceptors", m.InceptorDeflection), qos=_qos(True, 20000))
-    below = compare("below critical", round(0.7 * g_star, 4), 3000, accel_reader, inc_reader, failures)
+    # Since issue 14 the collective loop has two crossings: the 0.28 Hz yaw-collective mode,
+    # unstable from a gearing of ~0.7, which `margin` (1-20 Hz) does not report, and the
+    # bounce at G* (heave, accel_z). "Below critical" is below both: 0.3 (as in
+    # tests/closed_loop_agreement.rs); "above" is 1.1 G*, where the bounce grows without
+    # reaching the collective's travel limit in 5 s (docs/puma.md).
+    below = compare("below critical", 0.3, 3000, accel_reader, inc_reader, failures)
     if below is not None:
         y_dds, y_sim = below
-        # accel_y carries the 1.1 Hz coupling (docs/closed_loop.md); after the doublet it decays.
-        a, b = envelope(y_sim, 1, 0.6, 1.6), envelope(y_sim, 1, 2.0, 3.0)
-        check(b < a, f"below critical: |accel_y| decays after the doublet ({a:.3f} -> {b:.3f})", failures)
+        a, b = envelope(y_sim, 2, 0.6, 1.6), envelope(y_sim, 2, 2.0, 3.0)
+        check(b < a, f"below critical: |accel_z| decays after the doublet ({a:.3f} -> {b:.3f})", failures)
     time.sleep(0.5)
     accel_reader.take(N=20000)
     inc_reader.take(N=20000)
-    above = compare("above critical", round(1.6 * g_star, 4), 5000, accel_reader, inc_reader, failures)
+    above = compare("above critical", round(1.1 * g_star, 4), 5000, accel_reader, inc_reader, failures)
     if above is not None:
         y_dds, y_sim = above
-        gd = envelope(y_dds, 1, 3.5, 5.0) / envelope(y_dds, 1, 1.0, 2.5)
-        gs = envelope(y_sim, 1, 3.5, 5.0) / envelope(y_sim, 1, 1.0, 2.5)
+        gd = envelope(y_dds, 2, 3.5, 5.0) / envelope(y_dds, 2, 1.0, 2.5)
+        gs = envelope(y_sim, 2, 3.5, 5.0) / envelope(y_sim, 2, 1.0, 2.5)
         check(gd > 2.0 and gs > 2.0 and abs(gd - gs) <= 1e-6 * gs,
-              f"above critical: both grow alike (|accel_y| envelope x{gd:.4f} DDS, x{gs:.4f} sim, "
+              f"above critical: both grow alike (|accel_z| envelope x{gd:.4f} DDS, x{gs:.4f} sim, "
               f"1.0-2.5 s -> 3.5-5.0 s)", failures)
     time.sleep(0.5)
     accel_reader.take(N=20000)
