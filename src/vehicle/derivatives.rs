@@ -153,14 +153,14 @@ pub fn model_inertia(params: &Params, trim: &Trim) -> Result<Matrix3<f64>> {
     let shifts = 4;
     for s in 0..shifts {
         let mut x = trim.state.clone();
-        for k in 0..l.len {
+        for (k, xk) in x.iter_mut().enumerate().take(l.len) {
             // Keep positions (attitude, flap, lag, modes, twist); zero every rate.
             let keep = (PHI..PHI + 6).contains(&k)
                 || (l.beta(0)..l.beta(0) + 2 * l.n_blades).contains(&k)
                 || (l.modes..l.modes + l.n_modes).contains(&k)
                 || k == l.azimuth();
             if !keep {
-                x[k] = 0.0;
+                *xk = 0.0;
             }
         }
         x[l.azimuth()] += s as f64 * 2.0 * std::f64::consts::PI / (l.n_blades * shifts) as f64;
@@ -194,6 +194,8 @@ pub fn model_inertia(params: &Params, trim: &Trim) -> Result<Matrix3<f64>> {
 }
 
 /// Null vector of (A - lambda I) by two steps of inverse iteration (8 x 8, complex).
+// Gaussian elimination: rows c and r of the same matrix in one loop.
+#[allow(clippy::needless_range_loop)]
 fn eigenvector(a: &Mat<f64>, lam: Complex<f64>) -> Vec<Complex<f64>> {
     let n = a.nrows();
     let shift = lam + Complex::new(1e-9 * (1.0 + lam.norm()), 0.0);
@@ -319,7 +321,7 @@ pub fn derivatives_of(
     azimuth_samples: usize,
 ) -> Result<Derivatives> {
     let p = params.clone();
-    if p.gearing.iter().any(|g| *g == 0.0) {
+    if p.gearing.contains(&0.0) {
         return Err(VehicleError::Input(
             "derivatives need a non-zero gearing on every axis".into(),
         ));

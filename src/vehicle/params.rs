@@ -704,9 +704,7 @@ impl Params {
         ] {
             pos(n, v)?;
         }
-        for (n, v) in [("tail_rotor.cd0", t.cd0)] {
-            pos(n, v)?;
-        }
+        pos("tail_rotor.cd0", t.cd0)?;
         let f = &self.fuselage;
         pos("fuselage.tailplane_area", f.tailplane_area)?;
         pos("fuselage.fin_area", f.fin_area)?;
