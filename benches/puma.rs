@@ -11,10 +11,6 @@ use std::hint::black_box;
 use biopilot::vehicle::*;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
-fn setup(elements: usize, modes: bool) -> (Model, Rk4, Vec<f64>) {
-    setup_with(elements, modes, true)
-}
-
 fn setup_with(elements: usize, modes: bool, drive: bool) -> (Model, Rk4, Vec<f64>) {
     let mut p = Params::default();
     p.drive.enabled = drive;
