@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use biopilot::closed_loop::rotor_frames_plot::{self, rotor_frames_svg};
 use biopilot::closed_loop::{
-    self, axis_margin, rotor_frames, track_mode, LoopSettings, Scenario, TrimmedVehicle,
+    self, analyze, rotor_frames, track_mode, AnalysisOptions, LoopModel, LoopSettings, Scenario,
+    TrimmedVehicle,
 };
 use biopilot::plot::panels_plot;
 use biopilot::vehicle::Params;
@@ -15,11 +16,6 @@ use serde_json::json;
 
 use super::output::{num, print_json};
 use super::pilot_select::{parse_gearings, pilot_model, vehicle_model, PilotArgs};
-
-/// Band of biodynamic coupling searched for the critical crossover, Hz (below it are the
-/// hover flight-mechanics modes, above it the rotor/airframe structure the pilot cannot
-/// follow).
-pub const BAND_HZ: (f64, f64) = (1.0, 20.0);
 
 #[derive(Args, Debug)]
 pub struct BounceArgs {
@@ -96,8 +92,14 @@ pub fn run(a: &BounceArgs) -> Result<()> {
     let (pname, pilot) = pilot_model(&a.pilot)?;
     let (vname, vehicle) = vehicle_model(&a.vehicle)?;
     let mut g = [1.0; 4];
-    let m = axis_margin(&vehicle, &pilot, &g, "collective", BAND_HZ)
-        .context("collective loop margin")?;
+    // The collective ray of the whole-band analysis (every crossing 0 Hz..Nyquist, the
+    // Nyquist count checked against the closed-loop eigenvalues) at nominal gearing.
+    let mut lm = LoopModel::new(&vehicle, &pilot).context("pilot x vehicle loop")?;
+    let an = analyze(&mut lm, &g, &AnalysisOptions::default()).context("collective loop margin")?;
+    let m = an
+        .ray("collective")
+        .context("the pilot model has no collective output")?
+        .clone();
     let locus = match (m.critical_gearing, m.critical_freq_hz) {
         (Some(gc), Some(fc)) => {
             let step = (gc / 20.0).max(0.01);
@@ -110,13 +112,12 @@ pub fn run(a: &BounceArgs) -> Result<()> {
         Some(fb) => {
             anyhow::ensure!(fb.is_finite() && fb > 0.0, "--branch-hz {fb}: must be > 0");
             let c = m
-                .crossovers_hz
+                .crossings
                 .iter()
-                .zip(&m.crossover_gearings)
-                .filter(|(f, _)| **f >= BAND_HZ.0 && **f <= BAND_HZ.1)
-                .min_by(|x, y| (x.0 - fb).abs().total_cmp(&(y.0 - fb).abs()))
-                .map(|(f, k)| (*k, *f))
-                .with_context(|| format!("no phase crossover in the band near {fb} Hz"))?;
+                .filter(|c| c.change > 0)
+                .min_by(|x, y| (x.freq_hz - fb).abs().total_cmp(&(y.freq_hz - fb).abs()))
+                .map(|c| (c.gearing, c.freq_hz))
+                .with_context(|| format!("no destabilizing crossing near {fb} Hz"))?;
             let step = (c.0 / 20.0).max(0.01);
             let l = track_mode(&vehicle, &pilot, &g, 0, c, &gs, step)?;
             Some((c, l))
@@ -179,24 +180,31 @@ pub fn run(a: &BounceArgs) -> Result<()> {
     }
     if a.json {
         return print_json(&json!({
-            "pilot": pname, "vehicle": vname, "band_hz": [BAND_HZ.0, BAND_HZ.1],
-            "margin": m, "locus": locus, "confirm": confirm, "frames": frames,
+            "pilot": pname, "vehicle": vname, "band_hz": [an.band_hz.0, an.band_hz.1],
+            "verdict": an.verdict, "margin": m, "locus": locus, "confirm": confirm, "frames": frames,
             "branch": branch.as_ref().map(|((k, f), l)| json!({
                 "critical_gearing": k, "critical_freq_hz": f, "locus": l,
             })),
         }));
     }
     println!("pilot   {pname}\nvehicle {vname}");
+    println!("verdict at nominal gearing: {}", an.verdict.summary());
     match (m.critical_gearing, m.critical_freq_hz) {
         (Some(gc), Some(fc)) => println!(
-            "critical collective gearing {} x nominal at {} Hz (gain margin at nominal {})",
+            "critical collective gearing {} x nominal at {} Hz (gain margin at nominal {}{})",
             num(gc),
             num(fc),
-            num(gc)
+            m.gain_margin.map(num).unwrap_or_else(|| "none".into()),
+            if m.stable {
+                ""
+            } else {
+                ": the collective loop is unstable at nominal"
+            }
         ),
         _ => println!(
-            "no critical collective gearing in {}-{} Hz (the loop never reaches +1)",
-            BAND_HZ.0, BAND_HZ.1
+            "no critical collective gearing from 0 to {} Hz (no stability change on the \
+             collective ray)",
+            num(an.band_hz.1)
         ),
     }
     if let Some(pm) = m.phase_margin_deg {

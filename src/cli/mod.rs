@@ -13,6 +13,7 @@ mod discretize;
 pub mod freq_spec;
 mod frf;
 mod margin;
+mod margin_population;
 mod model_info;
 mod output;
 mod pilot_select;
@@ -70,7 +71,7 @@ pub enum Command {
     Sim(sim::SimArgs),
     /// Collective bounce: critical gearing, root locus, time confirmation
     Bounce(bounce::BounceArgs),
-    /// PAO margins of the pilot-vehicle loop per axis (and MIMO cyclic)
+    /// PAO verdict and margins of the pilot-vehicle loop (every crossing 0 Hz..Nyquist, per axis, cyclic pair, all axes; --sample: over a population)
     Margin(margin::MarginArgs),
 }
 

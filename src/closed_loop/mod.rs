@@ -2,17 +2,25 @@
 //! (any `biopilot-lti/1` file: cockpit accelerations -> inceptor rotations) coupled with the
 //! SA330 Puma, in time (nonlinear vehicle, `sim`, `scenario`) and linearized (`linear`:
 //! closed loop, loop-at-a-time margins, root locus; `mimo`: characteristic loci of the
-//! cyclic pair). See docs/closed_loop.md.
+//! cyclic pair; issue 15: `loop_model`, `verdict`, `pao_analysis`: the verdict from the
+//! closed-loop eigenvalues and every crossing over the whole band, Nyquist count checked by
+//! eigenvalue continuation; `population`: the same over a sampled pilot population). See
+//! docs/closed_loop.md.
 pub mod error;
 pub mod gearing_ramp;
 pub mod hold;
 pub mod linear;
+pub mod loop_model;
 pub mod mimo;
+pub mod pao_analysis;
 pub mod pilot;
+pub mod population;
+pub mod population_plot;
 pub mod rotor_frames;
 pub mod rotor_frames_plot;
 pub mod scenario;
 pub mod sim;
+pub mod verdict;
 
 pub use error::{ClosedLoopError, Result};
 pub use gearing_ramp::GearingRamp;
@@ -20,9 +28,12 @@ pub use hold::Hold;
 pub use linear::{
     axis_loop, axis_margin, closed_loop, track_mode, AxisMargin, Gearing, LocusPoint,
 };
+pub use loop_model::{LoopModel, Ray};
+pub use pao_analysis::{analyze, AnalysisOptions, PaoAnalysis, RayMargin};
 pub use pilot::{DiscretePilot, VEHICLE_INPUTS, VEHICLE_OUTPUTS};
 pub use scenario::{run, to_csv, Scenario, TimeHistory};
 pub use sim::{ClosedLoop, LoopSettings, Sample, TrimmedVehicle, DEFAULT_TRAVEL};
+pub use verdict::{Verdict, VerdictKind};
 
 /// The embedded hover linearization of the Puma (`data/puma/puma_hover_lti.json`, gearing 1,
 /// SCAS on), used when no vehicle file is given.

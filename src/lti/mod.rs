@@ -3,6 +3,7 @@
 pub mod balanced;
 mod dense;
 pub mod discretize;
+pub mod eig;
 pub mod error;
 pub mod expm;
 pub mod freq_response;
@@ -12,10 +13,14 @@ pub mod lyapunov;
 mod margin_grid;
 pub mod margins;
 pub mod modal;
+pub mod nyquist;
+pub mod pole_residue;
 pub mod poles;
 pub mod port;
 pub mod reduce;
+pub mod root_locus;
 pub mod second_order;
+pub mod small_complex;
 pub mod split;
 pub mod state_space;
 

@@ -56,14 +56,15 @@ pub struct Setup {
     pub diagnostics_topic: String,
     /// Model-based PAO margins (parameter `vehicle_model`): the models, and the entries at
     /// the start-up gearing `pao.gearing` (computed here, so a bad model fails at start-up).
-    pub pao_model: Option<(ModelMargins, Vec<super::pao_monitor::Entry>)>,
+    pub pao_model: Option<(ModelMargins, super::pao_monitor::ModelResult)>,
     /// Online PAO margins (`pao.online`): the estimators; the core carries the dither.
     pub pao_online: Option<OnlineMargins>,
     pub pao_topic: String,
     pub gearing_topic: String,
 }
 
-/// Band of biodynamic coupling for the PAO margins, Hz (as `biopilot margin`).
+/// Band the online PAO margin's dither covers, Hz (from half its lower edge; the
+/// model-based margin covers 0 Hz to the Nyquist frequency of the step).
 pub const PAO_BAND_HZ: (f64, f64) = (1.0, 20.0);
 
 /// Period of the PAO monitor's updates (gearing, online estimate), s.
@@ -129,13 +130,11 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
         let v = ModelFile::load(&params.vehicle_model)
             .map_err(|e| format!("parameter vehicle_model: {e}"))?;
         let g = [params.pao_gearing; 4];
-        let entries = super::pao_monitor::model_entries(&v.model, &model.model, &g, PAO_BAND_HZ)
+        let mut m = ModelMargins::new(&v.model, &model.model, step_s)
             .map_err(|e| format!("parameter vehicle_model ({}): {e}", v.name))?;
-        let m = ModelMargins {
-            vehicle: v.model,
-            pilot: model.model.clone(),
-            band_hz: PAO_BAND_HZ,
-        };
+        let entries = m
+            .compute(&g)
+            .map_err(|e| format!("parameter vehicle_model ({}): {e}", v.name))?;
         Some((m, entries))
     };
     let pao_online = if params.pao_online {
@@ -435,8 +434,8 @@ async fn run_async(s: Setup) -> Result<(), String> {
         (o, r)
     });
     let (model, initial) = match s.pao_model {
-        Some((m, e)) => (Some(m), e),
-        None => (None, Vec::new()),
+        Some((m, e)) => (Some(m), Some(e)),
+        None => (None, None),
     };
     let monitor_thread = if pao_on {
         let monitor = Monitor::new(
@@ -541,7 +540,7 @@ async fn run_async(s: Setup) -> Result<(), String> {
                         stamp,
                         frame_id: s.model.name.clone(),
                     };
-                    let msg = super::pao_monitor::message(header, &pao_state.entries(), &levels);
+                    let msg = super::pao_monitor::message(header, &pao_state.snapshot(), &levels);
                     let _ = publisher.async_publish(msg).await;
                 }
                 _ = pao_stop.changed() => return,

@@ -80,17 +80,36 @@ pub struct InceptorDeflection {
     pub step: u64,
 }
 
-/// `biopilot_msgs/msg/PaoMargin`: live PAO margins, one entry per (axis, method).
+/// `biopilot_msgs/msg/PaoMargin`: the verdict at the current gearing, the unstable modes,
+/// and the live PAO margins, one entry per (axis, method).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PaoMargin {
     pub header: Header,
+    pub verdict: u8,
+    pub level: u8,
+    pub unstable_freq_hz: Vec<f64>,
+    pub unstable_growth_rate: Vec<f64>,
+    pub unstable_axis: Vec<String>,
+    pub unstable_pao: Vec<bool>,
     pub axis: Vec<String>,
     pub method: Vec<String>,
     pub gain_margin: Vec<f64>,
     pub critical_freq_hz: Vec<f64>,
     pub phase_margin_deg: Vec<f64>,
     pub confidence: Vec<f64>,
-    pub level: u8,
+    pub band_min_hz: Vec<f64>,
+    pub band_max_hz: Vec<f64>,
+    pub critical_outside_band: Vec<bool>,
+}
+
+impl PaoMargin {
+    pub const VERDICT_UNKNOWN: u8 = 0;
+    pub const VERDICT_STABLE: u8 = 1;
+    pub const VERDICT_UNSTABLE_VEHICLE: u8 = 2;
+    pub const VERDICT_UNSTABLE_PAO: u8 = 3;
+    pub const LEVEL_OK: u8 = 0;
+    pub const LEVEL_WARN: u8 = 1;
+    pub const LEVEL_ERROR: u8 = 2;
 }
 
 /// `diagnostic_msgs/msg/KeyValue`.

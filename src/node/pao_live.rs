@@ -1,12 +1,15 @@
 //! The live PAO-margin monitor of `pilot_node` (issue 8): a thread of its own, off the
 //! step, that keeps the margins current and hands them to the publisher.
 //!
-//! - Model-based (`pao_monitor::model_entries`), from the vehicle linearization given as
-//!   `vehicle_model`, at the vehicle's current gearing: `pao.gearing` until a valid
-//!   message on `gearing_topic` says otherwise; recomputed whenever the gearing changes.
+//! - Model-based (`pao_monitor::ModelMargins`, prepared once at start-up), from the vehicle
+//!   linearization given as `vehicle_model`, at the vehicle's current gearing: `pao.gearing`
+//!   until a valid message on `gearing_topic` says otherwise; the verdict and the margins
+//!   are recomputed whenever the gearing changes (~25 ms of CPU for the default pilot x
+//!   hover Puma, BENCHMARKS.md).
 //! - Online (`pao_monitor::OnlineEstimator`), from the last `pao.window_s` of the step's tap
 //!   (the probing dither, the published deflection): one estimate per dithered axis,
-//!   refreshed every `update_period`.
+//!   refreshed every `update_period`, with the band it sees, flagged when the model-based
+//!   critical frequency of its axis lies outside that band.
 //!
 //! The step only pushes into the wait-free tap; everything that allocates or takes a lock
 //! (the estimate, the mutex the publisher reads) happens here or on the tokio side.
@@ -16,26 +19,19 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use crate::closed_loop::Gearing;
-use crate::lti::StateSpace;
 
 use super::messages::{DiagnosticStatus, Float64MultiArray, KeyValue, GEARING_LABEL};
 use super::pao_dither::Dither;
+pub use super::pao_monitor::ModelMargins;
 use super::pao_monitor::{
-    diagnostic_status, model_entries, Entry, Levels, OnlineEstimator, SpectralWindow,
+    diagnostic_status, flag_outside_band, Entry, Levels, ModelResult, OnlineEstimator, Snapshot,
+    SpectralWindow,
 };
 use super::pao_tap::{TapReader, TapSample};
 use super::step::INCEPTOR_OUTPUTS;
 
 /// Largest gearing accepted from the gearing topic (relative to the vehicle's nominal).
 pub const MAX_GEARING: f64 = 100.0;
-
-/// The model half: vehicle and (continuous) pilot models, and the band.
-#[derive(Debug)]
-pub struct ModelMargins {
-    pub vehicle: StateSpace,
-    pub pilot: StateSpace,
-    pub band_hz: (f64, f64),
-}
 
 /// The online half: the estimator of each dithered axis, and how much signal to keep.
 #[derive(Debug)]
@@ -48,7 +44,7 @@ pub struct OnlineMargins {
 /// What the monitor publishes and what it is told, shared with the tokio side.
 #[derive(Debug, Default)]
 pub struct PaoState {
-    entries: Mutex<Vec<Entry>>,
+    snapshot: Mutex<Snapshot>,
     /// The gearing the model-based entries use.
     gearing: Mutex<Option<Gearing>>,
     gearing_changed: AtomicBool,
@@ -56,19 +52,26 @@ pub struct PaoState {
     pub gearing_rejected: AtomicU64,
     pub window_samples: AtomicU64,
     pub tap_lost: AtomicU64,
+    /// Model recomputes that failed (the last result, with its gearing, is kept).
+    pub model_failures: AtomicU64,
     /// Input stamp of the newest sample in the online estimate (0: none yet), ns.
     pub newest_stamp_ns: std::sync::atomic::AtomicI64,
 }
 
 impl PaoState {
-    /// The current entries (model first, then online).
-    pub fn entries(&self) -> Vec<Entry> {
-        self.entries.lock().map(|e| e.clone()).unwrap_or_default()
+    /// The current verdict and entries (model first, then online).
+    pub fn snapshot(&self) -> Snapshot {
+        self.snapshot.lock().map(|e| e.clone()).unwrap_or_default()
     }
 
-    fn set_entries(&self, e: Vec<Entry>) {
-        if let Ok(mut g) = self.entries.lock() {
-            *g = e;
+    /// The current entries.
+    pub fn entries(&self) -> Vec<Entry> {
+        self.snapshot().entries
+    }
+
+    fn set_snapshot(&self, s: Snapshot) {
+        if let Ok(mut g) = self.snapshot.lock() {
+            *g = s;
         }
     }
 
@@ -99,7 +102,7 @@ impl PaoState {
 
     /// The `/diagnostics` status of the margins, with the monitor's own counters.
     pub fn diagnostic_status(&self, node: &str, levels: &Levels) -> DiagnosticStatus {
-        let mut s = diagnostic_status(node, &self.entries(), levels);
+        let mut s = diagnostic_status(node, &self.snapshot(), levels);
         let kv = |k: &str, v: String| KeyValue {
             key: k.into(),
             value: v,
@@ -122,6 +125,10 @@ impl PaoState {
                 self.window_samples.load(Relaxed).to_string(),
             ),
             kv("tap_lost", self.tap_lost.load(Relaxed).to_string()),
+            kv(
+                "model_failures",
+                self.model_failures.load(Relaxed).to_string(),
+            ),
         ]);
         s
     }
@@ -158,19 +165,19 @@ pub struct Monitor {
     pub model: Option<ModelMargins>,
     pub online: Option<(OnlineMargins, TapReader)>,
     pub update_period: Duration,
-    model_entries: Vec<Entry>,
+    model_result: Option<ModelResult>,
     window: VecDeque<TapSample>,
     scratch: Vec<TapSample>,
 }
 
 impl Monitor {
-    /// `initial` are the model entries at the start-up gearing `gearing` (computed, and
+    /// `initial` is the model result at the start-up gearing `gearing` (computed, and
     /// validated, at start-up).
     pub fn new(
         state: Arc<PaoState>,
         model: Option<ModelMargins>,
         online: Option<(OnlineMargins, TapReader)>,
-        initial: Vec<Entry>,
+        initial: Option<ModelResult>,
         gearing: Option<Gearing>,
         update_period: Duration,
     ) -> Self {
@@ -183,7 +190,7 @@ impl Monitor {
             model,
             online,
             update_period,
-            model_entries: initial,
+            model_result: initial,
             window: VecDeque::with_capacity(cap),
             scratch: Vec::new(),
         };
@@ -191,20 +198,30 @@ impl Monitor {
         m
     }
 
-    fn publish(&self, online: Vec<Entry>) {
-        let mut all = self.model_entries.clone();
+    fn publish(&self, mut online: Vec<Entry>) {
+        let (mut all, verdict) = match &self.model_result {
+            Some(r) => (r.entries.clone(), Some(r.verdict.clone())),
+            None => (Vec::new(), None),
+        };
+        flag_outside_band(&mut online, &all);
         all.extend(online);
-        self.state.set_entries(all);
+        self.state.set_snapshot(Snapshot {
+            entries: all,
+            verdict,
+        });
     }
 
     /// One update: follow the gearing, take the new tap samples, re-estimate.
     pub fn update(&mut self) {
         if self.state.gearing_changed.swap(false, Relaxed) {
-            if let (Some(m), Some(g)) = (&self.model, self.state.gearing()) {
-                // A gearing that makes the margin computation fail keeps the last entries;
-                // the failure shows as a missing update, never as a wrong number.
-                if let Ok(e) = model_entries(&m.vehicle, &m.pilot, &g, m.band_hz) {
-                    self.model_entries = e;
+            if let (Some(m), Some(g)) = (&mut self.model, self.state.gearing()) {
+                // A gearing that makes the analysis fail keeps the last result, whose
+                // gearing the status reports; the failure is counted, never a wrong number.
+                match m.compute(&g) {
+                    Ok(r) => self.model_result = Some(r),
+                    Err(_) => {
+                        self.state.model_failures.fetch_add(1, Relaxed);
+                    }
                 }
             }
         }
@@ -234,6 +251,8 @@ impl Monitor {
                     critical_freq_hz: None,
                     phase_margin_deg: None,
                     confidence: 0.0,
+                    band_hz: est.visible_band(),
+                    critical_outside_band: false,
                 }));
             }
         }

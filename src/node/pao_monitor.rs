@@ -1,9 +1,12 @@
-//! PAO-margin monitor (issue 8): margins of the pilot-vehicle loop computed off the step
-//! thread, as `biopilot_msgs/PaoMargin` entries and a diagnostic level.
+//! PAO-margin monitor (issues 8, 15): the verdict and the margins of the pilot-vehicle loop,
+//! computed off the step thread, as `biopilot_msgs/PaoMargin` and a diagnostic status.
 //!
-//! (a) From a vehicle model: `model_entries` runs `closed_loop::axis_margin` (loop at a
-//!     time) and, when the pilot has both cyclic outputs, the characteristic-loci MIMO margin;
-//!     confidence 1.
+//! (a) From a vehicle model (`ModelMargins`): `closed_loop::pao_analysis` at the current
+//!     gearing, the same analysis as `biopilot margin`: the verdict from the closed-loop
+//!     eigenvalues (STABLE / UNSTABLE_VEHICLE / UNSTABLE_PAO, with the unstable modes), and
+//!     per axis and for both cyclics together every crossing from 0 Hz to the Nyquist
+//!     frequency of the node's step, by the generalized Nyquist count checked against the
+//!     eigenvalue count (eigenvalue continuation where they disagree); confidence 1.
 //! (b) Online, from the node's own signals (`OnlineEstimator`). Closed-loop identifiability
 //!     forbids the naive estimate: in the loop the published deflection is theta = P a, a
 //!     deterministic function of the measured acceleration, so the cross-spectral estimate of
@@ -14,14 +17,20 @@
 //!     the node's output, and r is uncorrelated with every other disturbance, so
 //!     L(f) = S_{r theta_p}(f) / S_{r theta'}(f) (Welch, Hann windows, 50 % overlap). The
 //!     margin is 1/L where L crosses the positive real axis (positive feedback, critical
-//!     point +1) in the band, and its confidence the coherence of r with theta' there. The
-//!     current gearing is inside L, so the estimate is critical gearing / current gearing
-//!     directly, whatever the vehicle's gearing.
+//!     point +1) in the band the dither excites, and its confidence the coherence of r with
+//!     theta' there. The current gearing is inside L, so the estimate is critical gearing /
+//!     current gearing directly, whatever the vehicle's gearing. It can only see crossings
+//!     inside that band: every online entry carries its band, and is flagged
+//!     (`critical_outside_band`) when the model-based critical frequency of its axis lies
+//!     outside it. It also assumes an open loop without unstable poles near the crossing;
+//!     the model's verdict is the one to trust for stability.
 use std::f64::consts::PI;
 
 use faer::c64;
 
-use crate::closed_loop::{axis_margin, mimo, Gearing};
+use crate::closed_loop::pao_analysis::{analyze, AnalysisOptions, PaoAnalysis};
+use crate::closed_loop::verdict::{UnstableMode, VerdictKind};
+use crate::closed_loop::{Gearing, LoopModel};
 use crate::lti::StateSpace;
 
 use super::messages::{DiagnosticStatus, Header, KeyValue, PaoMargin};
@@ -36,6 +45,37 @@ pub struct Entry {
     pub critical_freq_hz: Option<f64>,
     pub phase_margin_deg: Option<f64>,
     pub confidence: f64,
+    /// The band the method can see, Hz.
+    pub band_hz: (f64, f64),
+    /// Online: the model-based critical frequency of this axis is outside `band_hz`.
+    pub critical_outside_band: bool,
+}
+
+/// The model's verdict at the current gearing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelVerdict {
+    pub verdict: VerdictKind,
+    pub modes: Vec<UnstableMode>,
+    /// "nyquist, checked by the eigenvalues" or "eigenvalue continuation" (the fast path
+    /// disagreed with the eigenvalue count on some ray).
+    pub check: &'static str,
+    /// Wall time of the recompute, s.
+    pub recompute_s: f64,
+    pub gearing: Gearing,
+}
+
+/// Everything the message and the diagnostic status are made of.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Snapshot {
+    pub entries: Vec<Entry>,
+    pub verdict: Option<ModelVerdict>,
+}
+
+/// The model-based result at one gearing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelResult {
+    pub entries: Vec<Entry>,
+    pub verdict: ModelVerdict,
 }
 
 /// Diagnostic thresholds on the gain margin: WARN at or below `warn`, ERROR at or below
@@ -63,99 +103,219 @@ impl Levels {
             _ => DiagnosticStatus::OK,
         }
     }
-}
 
-/// The message for `entries` (NaN marks a missing value, as the .msg documents).
-pub fn message(header: Header, entries: &[Entry], levels: &Levels) -> PaoMargin {
-    let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
-    PaoMargin {
-        header,
-        axis: entries.iter().map(|e| e.axis.clone()).collect(),
-        method: entries.iter().map(|e| e.method.to_string()).collect(),
-        gain_margin: entries.iter().map(|e| nan(e.gain_margin)).collect(),
-        critical_freq_hz: entries.iter().map(|e| nan(e.critical_freq_hz)).collect(),
-        phase_margin_deg: entries.iter().map(|e| nan(e.phase_margin_deg)).collect(),
-        confidence: entries.iter().map(|e| e.confidence).collect(),
-        level: entries
+    /// The worst level over the entries, and ERROR whenever the model says PAO now.
+    pub fn overall(&self, snap: &Snapshot) -> u8 {
+        let margins = snap
+            .entries
             .iter()
-            .map(|e| levels.level(e.gain_margin))
+            .map(|e| self.level(e.gain_margin))
             .max()
-            .unwrap_or(DiagnosticStatus::OK),
+            .unwrap_or(DiagnosticStatus::OK);
+        match snap.verdict.as_ref().map(|v| v.verdict) {
+            Some(VerdictKind::UnstablePao) => DiagnosticStatus::ERROR,
+            _ => margins,
+        }
     }
 }
 
-/// The `/diagnostics` status of the margins: the worst level, the smallest margin in the
-/// message, one key per entry.
-pub fn diagnostic_status(node: &str, entries: &[Entry], levels: &Levels) -> DiagnosticStatus {
-    let level = entries
-        .iter()
-        .map(|e| levels.level(e.gain_margin))
-        .max()
-        .unwrap_or(DiagnosticStatus::OK);
+/// The message's verdict code.
+pub fn verdict_code(v: Option<VerdictKind>) -> u8 {
+    match v {
+        None => PaoMargin::VERDICT_UNKNOWN,
+        Some(VerdictKind::Stable) => PaoMargin::VERDICT_STABLE,
+        Some(VerdictKind::UnstableVehicle) => PaoMargin::VERDICT_UNSTABLE_VEHICLE,
+        Some(VerdictKind::UnstablePao) => PaoMargin::VERDICT_UNSTABLE_PAO,
+    }
+}
+
+/// The message for `snap` (NaN marks a missing value, as the .msg documents).
+pub fn message(header: Header, snap: &Snapshot, levels: &Levels) -> PaoMargin {
+    let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    let e = &snap.entries;
+    let modes: &[UnstableMode] = snap.verdict.as_ref().map_or(&[], |v| &v.modes);
+    PaoMargin {
+        header,
+        verdict: verdict_code(snap.verdict.as_ref().map(|v| v.verdict)),
+        level: levels.overall(snap),
+        unstable_freq_hz: modes.iter().map(|m| m.freq_hz).collect(),
+        unstable_growth_rate: modes.iter().map(|m| m.growth_rate_per_s).collect(),
+        unstable_axis: modes.iter().map(|m| m.dominant_axis.clone()).collect(),
+        unstable_pao: modes.iter().map(|m| m.pao).collect(),
+        axis: e.iter().map(|e| e.axis.clone()).collect(),
+        method: e.iter().map(|e| e.method.to_string()).collect(),
+        gain_margin: e.iter().map(|e| nan(e.gain_margin)).collect(),
+        critical_freq_hz: e.iter().map(|e| nan(e.critical_freq_hz)).collect(),
+        phase_margin_deg: e.iter().map(|e| nan(e.phase_margin_deg)).collect(),
+        confidence: e.iter().map(|e| e.confidence).collect(),
+        band_min_hz: e.iter().map(|e| e.band_hz.0).collect(),
+        band_max_hz: e.iter().map(|e| e.band_hz.1).collect(),
+        critical_outside_band: e.iter().map(|e| e.critical_outside_band).collect(),
+    }
+}
+
+/// The `/diagnostics` status: the verdict first, then the smallest margin; one key per
+/// entry, the verdict and its modes.
+pub fn diagnostic_status(node: &str, snap: &Snapshot, levels: &Levels) -> DiagnosticStatus {
+    let level = levels.overall(snap);
+    let entries = &snap.entries;
     let worst = entries
         .iter()
         .filter_map(|e| e.gain_margin.map(|m| (m, e)))
         .min_by(|a, b| a.0.total_cmp(&b.0));
-    let message = match worst {
+    let margin = match worst {
         Some((m, e)) => format!(
             "PAO gain margin {m:.3} ({} {}, {} Hz){}",
             e.axis,
             e.method,
             e.critical_freq_hz.map_or("?".into(), |f| format!("{f:.2}")),
-            match level {
+            match levels.level(Some(m)) {
                 DiagnosticStatus::ERROR => ": at the stability boundary",
                 DiagnosticStatus::WARN => ": approaching the stability boundary",
                 _ => "",
             }
         ),
-        None => "no PAO crossover in the band (infinite margin)".into(),
+        None => "no PAO crossing found (infinite margin)".into(),
     };
+    let message = match &snap.verdict {
+        Some(v) => format!("{}; {margin}", verdict_text(v)),
+        None => margin,
+    };
+    let kv = |k: String, v: String| KeyValue { key: k, value: v };
+    let mut values: Vec<KeyValue> = entries
+        .iter()
+        .map(|e| {
+            kv(
+                format!("{}.{}", e.axis, e.method),
+                e.gain_margin.map_or("none".into(), |m| format!("{m}")),
+            )
+        })
+        .collect();
+    for e in entries.iter().filter(|e| e.method == "online") {
+        values.push(kv(
+            format!("{}.online.band_hz", e.axis),
+            format!("{}..{}", e.band_hz.0, e.band_hz.1),
+        ));
+        if e.critical_outside_band {
+            values.push(kv(
+                format!("{}.online.critical_outside_band", e.axis),
+                "true".into(),
+            ));
+        }
+    }
+    if let Some(v) = &snap.verdict {
+        values.push(kv("verdict".into(), v.verdict.as_str().into()));
+        values.push(kv("model_check".into(), v.check.into()));
+        values.push(kv(
+            "model_recompute_ms".into(),
+            format!("{:.1}", v.recompute_s * 1e3),
+        ));
+    }
     DiagnosticStatus {
         level,
         name: format!("{node}: pao_margin"),
         message,
         hardware_id: "biopilot".into(),
-        values: entries
-            .iter()
-            .map(|e| KeyValue {
-                key: format!("{}.{}", e.axis, e.method),
-                value: e.gain_margin.map_or("none".into(), |m| format!("{m}")),
-            })
-            .collect(),
+        values,
     }
 }
 
-/// (a): model-based margins of every pilot axis, and the cyclic MIMO margin.
-pub fn model_entries(
-    vehicle: &StateSpace,
-    pilot: &StateSpace,
-    gearing: &Gearing,
-    band_hz: (f64, f64),
-) -> crate::closed_loop::Result<Vec<Entry>> {
-    let mut out = Vec::new();
-    for p in pilot.outputs() {
-        let m = axis_margin(vehicle, pilot, gearing, &p.name, band_hz)?;
-        out.push(Entry {
-            axis: p.name.clone(),
-            method: "model",
-            gain_margin: m.gain_margin,
-            critical_freq_hz: m.critical_freq_hz,
-            phase_margin_deg: m.phase_margin_deg,
-            confidence: 1.0,
-        });
+/// "UNSTABLE_PAO at gearing [..]: 1.19 Hz growing 1.07 1/s (cyclic_lateral, PAO), ...".
+fn verdict_text(v: &ModelVerdict) -> String {
+    if v.modes.is_empty() {
+        return v.verdict.as_str().into();
     }
-    if mimo::CYCLIC.iter().all(|c| pilot.output_index(c).is_ok()) {
-        let m = mimo::cyclic_margin(vehicle, pilot, gearing, band_hz)?;
-        out.push(Entry {
-            axis: "cyclic".into(),
-            method: "model",
-            gain_margin: m.gain_margin,
-            critical_freq_hz: m.critical_freq_hz,
-            phase_margin_deg: m.phase_margin_deg,
-            confidence: 1.0,
-        });
+    let modes: Vec<String> = v
+        .modes
+        .iter()
+        .map(|m| {
+            format!(
+                "{:.3} Hz growing {:.3} 1/s ({}, {})",
+                m.freq_hz,
+                m.growth_rate_per_s,
+                m.dominant_axis,
+                if m.pao { "PAO" } else { "vehicle's own" }
+            )
+        })
+        .collect();
+    format!("{}: {}", v.verdict.as_str(), modes.join(", "))
+}
+
+/// The model half of the monitor: the prepared loop (`LoopModel`, computed once) and the
+/// node's step.
+#[derive(Debug)]
+pub struct ModelMargins {
+    pub model: LoopModel,
+    pub step_s: f64,
+}
+
+impl ModelMargins {
+    pub fn new(
+        vehicle: &StateSpace,
+        pilot: &StateSpace,
+        step_s: f64,
+    ) -> crate::closed_loop::Result<Self> {
+        Ok(ModelMargins {
+            model: LoopModel::new(vehicle, pilot)?,
+            step_s,
+        })
     }
-    Ok(out)
+
+    /// The verdict and the entries at `gearing`.
+    pub fn compute(&mut self, gearing: &Gearing) -> crate::closed_loop::Result<ModelResult> {
+        let t0 = std::time::Instant::now();
+        let opts = AnalysisOptions {
+            step_s: self.step_s,
+            ..AnalysisOptions::default()
+        };
+        let a = analyze(&mut self.model, gearing, &opts)?;
+        Ok(model_result(&a, t0.elapsed().as_secs_f64()))
+    }
+}
+
+/// (a): the entries of every axis and of both cyclics together ("cyclic"), and the verdict.
+pub fn model_result(a: &PaoAnalysis, recompute_s: f64) -> ModelResult {
+    let entries = a
+        .rays
+        .iter()
+        .filter(|r| r.ray != "all")
+        .map(|r| Entry {
+            axis: r.ray.clone(),
+            method: "model",
+            gain_margin: r.gain_margin,
+            critical_freq_hz: r.critical_freq_hz,
+            phase_margin_deg: r.phase_margin_deg,
+            confidence: 1.0,
+            band_hz: a.band_hz,
+            critical_outside_band: false,
+        })
+        .collect();
+    let continued = a.rays.iter().any(|r| r.source == "continuation");
+    ModelResult {
+        entries,
+        verdict: ModelVerdict {
+            verdict: a.verdict.verdict,
+            modes: a.verdict.unstable_modes.clone(),
+            check: if continued {
+                "eigenvalue continuation (the Nyquist count disagreed)"
+            } else {
+                "nyquist, checked by the eigenvalues"
+            },
+            recompute_s,
+            gearing: a.gearing,
+        },
+    }
+}
+
+/// Flags online entries whose axis has a model-based critical frequency outside their band.
+pub fn flag_outside_band(online: &mut [Entry], model: &[Entry]) {
+    for e in online.iter_mut() {
+        let fc = model
+            .iter()
+            .find(|m| m.axis == e.axis)
+            .and_then(|m| m.critical_freq_hz);
+        e.critical_outside_band = fc.is_some_and(|f| f < e.band_hz.0 || f > e.band_hz.1);
+    }
 }
 
 /// The data window of each segment.
@@ -185,6 +345,15 @@ pub struct OnlineEstimator {
 }
 
 impl OnlineEstimator {
+    /// The band the estimate can see: from the lowest to the highest bin it reads, Hz.
+    pub fn visible_band(&self) -> (f64, f64) {
+        let df = 1.0 / (self.segment as f64 * self.dt);
+        match (self.bins.first(), self.bins.last()) {
+            (Some(a), Some(b)) => (*a as f64 * df, *b as f64 * df),
+            _ => self.band_hz,
+        }
+    }
+
     /// Loop estimate L(f) and the coherence of r with theta' on the DFT bins in the band.
     pub fn loop_estimate(&self, s: &[TapSample]) -> Option<(Vec<f64>, Vec<c64>, Vec<f64>)> {
         let n = self.segment;
@@ -248,9 +417,10 @@ impl OnlineEstimator {
     }
 
     /// The margin: 1/L at the positive-real-axis crossing nearest +1 (smallest 1/L) in the
-    /// band, the coherence there as confidence; `None` until enough data.
+    /// visible band, the coherence there as confidence; `None` until enough data.
     pub fn estimate(&self, s: &[TapSample], axis: &str) -> Option<Entry> {
         let (f, l, coh) = self.loop_estimate(s)?;
+        let band = self.visible_band();
         let mut best: Option<(f64, f64, f64)> = None;
         for k in 1..f.len() {
             let (a, b) = (l[k - 1], l[k]);
@@ -259,9 +429,8 @@ impl OnlineEstimator {
                 let re = a.re + t * (b.re - a.re);
                 let c = coh[k - 1].min(coh[k]);
                 let fc = f[k - 1] + t * (f[k] - f[k - 1]);
-                // The dither reaches below the band so that a crossing at its edge is seen;
-                // crossings outside the band are not reported (as the model-based margin).
-                let in_band = (self.band_hz.0..=self.band_hz.1).contains(&fc);
+                // Only what the dither's lines bracket can be seen.
+                let in_band = (band.0..=band.1).contains(&fc);
                 if re > 0.0
                     && in_band
                     && c >= self.min_coherence
@@ -279,6 +448,8 @@ impl OnlineEstimator {
             critical_freq_hz: best.map(|b| b.1),
             phase_margin_deg: None,
             confidence: best.map(|b| b.2).unwrap_or(min_coh),
+            band_hz: band,
+            critical_outside_band: false,
         })
     }
 }
