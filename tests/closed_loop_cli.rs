@@ -2,7 +2,8 @@
 //! documented columns, and bad input gets a clear error without a panic.
 use assert_cmd::Command;
 use biopilot::closed_loop::{
-    axis_margin, default_pilot, default_vehicle, mimo, scenario::CSV_HEADER,
+    analyze, default_pilot, default_vehicle, scenario::CSV_HEADER, AnalysisOptions, LoopModel,
+    PaoAnalysis,
 };
 use serde_json::Value;
 
@@ -26,38 +27,113 @@ const MAYO: &str = concat!(
     "/models/pilot-default-mayo1989.json"
 );
 
+/// The library's fast-path analysis of the default models at gearing 1.
+fn library_analysis() -> PaoAnalysis {
+    let (veh, pil) = (default_vehicle().unwrap().model, default_pilot().model);
+    let mut lm = LoopModel::new(&veh, &pil).unwrap();
+    analyze(&mut lm, &[1.0; 4], &AnalysisOptions::default()).unwrap()
+}
+
 #[test]
-fn margin_json_is_the_library_margin_of_the_default_models() {
-    let (code, out, err) = run(&["margin", "--json"]);
+fn margin_json_is_the_library_analysis_of_the_default_models() {
+    let (code, out, err) = run(&["margin", "--json", "--fast"]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    let (veh, pil) = (default_vehicle().unwrap().model, default_pilot().model);
-    let axes = v["axes"].as_array().unwrap();
-    assert_eq!(axes.len(), pil.n_outputs());
-    for (a, port) in axes.iter().zip(pil.outputs()) {
-        let lib = axis_margin(&veh, &pil, &[1.0; 4], &port.name, (1.0, 20.0)).unwrap();
-        assert_eq!(a["axis"], port.name.as_str());
-        assert_eq!(a["critical_gearing"].as_f64(), lib.critical_gearing);
-        assert_eq!(a["critical_freq_hz"].as_f64(), lib.critical_freq_hz);
+    let lib = library_analysis();
+    let a = &v["analysis"];
+    assert_eq!(a["verdict"]["verdict"], lib.verdict.verdict.as_str());
+    assert_eq!(
+        a["verdict"]["unstable_modes"].as_array().unwrap().len(),
+        lib.verdict.unstable_modes.len()
+    );
+    let rays = a["rays"].as_array().unwrap();
+    assert_eq!(rays.len(), lib.rays.len());
+    let pil = default_pilot().model;
+    for (port, r) in pil.outputs().iter().zip(rays) {
+        assert_eq!(r["ray"], port.name.as_str(), "one ray per pilot axis first");
     }
-    let has_cyclic = mimo::CYCLIC.iter().all(|c| pil.output_index(c).is_ok());
-    if has_cyclic {
-        let lib = mimo::cyclic_margin(&veh, &pil, &[1.0; 4], (1.0, 20.0)).unwrap();
-        assert_eq!(v["cyclic_mimo"]["gain_margin"].as_f64(), lib.gain_margin);
-    } else {
-        assert!(v["cyclic_mimo"].is_null());
+    for (r, l) in rays.iter().zip(&lib.rays) {
+        assert_eq!(r["ray"], l.ray.as_str());
+        assert_eq!(r["critical_gearing"].as_f64(), l.critical_gearing);
+        assert_eq!(r["critical_freq_hz"].as_f64(), l.critical_freq_hz);
+        assert_eq!(r["gain_margin"].as_f64(), l.gain_margin);
+        assert_eq!(r["stable"].as_bool(), Some(l.stable));
     }
+    assert_eq!(a["band_hz"][1].as_f64(), Some(500.0));
+}
+
+#[test]
+fn margin_prints_the_verdict_before_the_margins() {
+    let (code, out, err) = run(&["margin", "--fast"]);
+    assert_eq!(code, Some(0), "{err}");
+    let verdict = out.find("verdict ").expect("a verdict line");
+    let margins = out.find("margins:").expect("a margins section");
+    assert!(verdict < margins, "{out}");
+    let lib = library_analysis();
+    assert!(out.contains(lib.verdict.verdict.as_str()), "{out}");
 }
 
 #[test]
 fn margin_of_the_mayo_pilot_is_collective_only() {
-    let (code, out, err) = run(&["margin", "--pilot", MAYO, "--json"]);
+    let (code, out, err) = run(&["margin", "--pilot", MAYO, "--json", "--fast"]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    let axes = v["axes"].as_array().unwrap();
-    assert_eq!(axes.len(), 1);
-    assert_eq!(axes[0]["axis"], "collective");
-    assert!(v["cyclic_mimo"].is_null(), "no cyclic outputs");
+    let rays = v["analysis"]["rays"].as_array().unwrap();
+    assert_eq!(rays.len(), 1, "one axis: no cyclic pair, no 'all' ray");
+    assert_eq!(rays[0]["ray"], "collective");
+}
+
+#[test]
+fn margin_population_runs_and_reports_its_envelope() {
+    let (code, out, err) = run(&[
+        "margin", "--sample", "3", "--seed", "2", "--fast", "--jobs", "2", "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let env = &v["envelope"];
+    assert_eq!(env["members"], 3);
+    assert_eq!(env["analysed"].as_u64().unwrap() + env["failed"].as_u64().unwrap(), 3);
+    let members = v["members"].as_array().unwrap();
+    assert_eq!(members.len(), 3);
+    let coll = env["rays"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["ray"] == "collective")
+        .expect("a collective envelope");
+    let g: Vec<f64> = coll["critical_gearings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // P5 <= P50 <= P95 within [min, max] of the members' own critical gearings.
+    let p = |k: &str| coll[k].as_f64().unwrap();
+    assert!(p("min") <= p("p5") && p("p5") <= p("p50") && p("p50") <= p("p95") && p("p95") <= p("max"));
+    let mut own: Vec<f64> = members
+        .iter()
+        .filter_map(|m| {
+            m["rays"]
+                .as_array()?
+                .iter()
+                .find(|r| r["ray"] == "collective")?["critical_gearing"]
+                .as_f64()
+        })
+        .collect();
+    own.sort_by(f64::total_cmp);
+    assert_eq!(g, own);
+    // The unstable fraction is the members' own verdict on that ray.
+    let unstable = members
+        .iter()
+        .filter(|m| {
+            m["rays"].as_array().is_some_and(|rs| {
+                rs.iter()
+                    .any(|r| r["ray"] == "collective" && r["stable"] == false)
+            })
+        })
+        .count() as f64;
+    let n = env["analysed"].as_f64().unwrap();
+    assert!((coll["fraction_unstable"].as_f64().unwrap() - unstable / n).abs() < 1e-12);
 }
 
 /// Locus at the given gearings: damping > 0 below, < 0 above the critical gearing, and
@@ -83,15 +159,9 @@ fn check_locus_crosses(extra: &[&str], below: f64, above: f64, df_hz: f64) -> f6
 #[test]
 fn bounce_locus_reaches_zero_damping_at_the_critical_gearing() {
     // Whatever the default pilot: 10 % either side of the library's critical gearing.
-    let lib = axis_margin(
-        &default_vehicle().unwrap().model,
-        &default_pilot().model,
-        &[1.0; 4],
-        "collective",
-        (1.0, 20.0),
-    )
-    .unwrap();
-    let (gc, fc) = (lib.critical_gearing.unwrap(), lib.critical_freq_hz.unwrap());
+    let lib = library_analysis();
+    let c = lib.ray("collective").unwrap();
+    let (gc, fc) = (c.critical_gearing.unwrap(), c.critical_freq_hz.unwrap());
     let cli = check_locus_crosses(&[], 0.9 * gc, 1.1 * gc, 0.1 * fc);
     assert_eq!(cli, gc);
 }
@@ -159,6 +229,11 @@ fn bad_input_is_a_clear_error() {
             "nonexistent",
         ),
         (vec!["sim", "--scenario", "bounce", "--dt", "0.01"], "step"),
+        (vec!["margin", "--plot", "x.svg"], "--sample"),
+        (vec!["margin", "--dt", "0"], "--dt"),
+        (vec!["margin", "--gearing", "1,nan,1,1"], "gearing"),
+        (vec!["margin", "--sample", "0"], "--sample"),
+        (vec!["margin", "--sample", "2", "--plot", "x.pdf"], ".svg"),
     ] {
         let (code, _, err) = run(&args);
         assert_eq!(code, Some(1), "{args:?}: {err}");
@@ -169,22 +244,16 @@ fn bad_input_is_a_clear_error() {
 
 #[test]
 fn bounce_branch_tracks_the_crossover_nearest_the_requested_frequency() {
-    let lib = axis_margin(
-        &default_vehicle().unwrap().model,
-        &default_pilot().model,
-        &[1.0; 4],
-        "collective",
-        (1.0, 20.0),
-    )
-    .unwrap();
-    // The library's phase crossover in the band nearest 4 Hz, and its gearing.
+    let lib = library_analysis();
+    // The library's destabilizing collective crossing nearest 4 Hz, and its gearing.
     let (f, k) = lib
-        .crossovers_hz
+        .ray("collective")
+        .unwrap()
+        .crossings
         .iter()
-        .zip(&lib.crossover_gearings)
-        .filter(|(f, _)| (1.0..=20.0).contains(*f))
-        .min_by(|a, b| (a.0 - 4.0).abs().total_cmp(&(b.0 - 4.0).abs()))
-        .map(|(f, k)| (*f, *k))
+        .filter(|c| c.change > 0)
+        .min_by(|a, b| (a.freq_hz - 4.0).abs().total_cmp(&(b.freq_hz - 4.0).abs()))
+        .map(|c| (c.freq_hz, c.gearing))
         .unwrap();
     let gs = format!("{},{}", 0.9 * k, 1.1 * k);
     let (code, out, err) = run(&["bounce", "--gearing", &gs, "--branch-hz", "4", "--json"]);

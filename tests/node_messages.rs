@@ -76,6 +76,7 @@ impl Reader<'_> {
             "uint64" => json!(u64::from_le_bytes(self.take(8).try_into().unwrap())),
             "float64" => json!(f64::from_le_bytes(self.take(8).try_into().unwrap())),
             "byte" | "uint8" => json!(self.take(1)[0]),
+            "bool" => json!(self.take(1)[0] != 0),
             "string" => json!(self.string()),
             nested => {
                 let (p, n) = nested.split_once('/').unwrap_or((pkg, nested));
@@ -148,14 +149,59 @@ fn inceptor_deflection_matches_msg() {
 fn pao_margin_matches_msg() {
     check(&PaoMargin {
         header: header(),
+        verdict: PaoMargin::VERDICT_UNSTABLE_PAO,
+        level: PaoMargin::LEVEL_ERROR,
+        unstable_freq_hz: vec![0.0625, 1.1875],
+        unstable_growth_rate: vec![0.0625, 1.0625],
+        unstable_axis: vec!["collective".into(), "cyclic_lateral".into()],
+        unstable_pao: vec![false, true],
         axis: vec!["collective".into(), "cyclic".into()],
         method: vec!["model".into(), "online".into()],
         gain_margin: vec![1.75, 3.5],
         critical_freq_hz: vec![3.25, 2.5],
         phase_margin_deg: vec![42.0, -7.5],
         confidence: vec![1.0, 0.875],
-        level: DiagnosticStatus::WARN,
+        band_min_hz: vec![0.0, 0.5],
+        band_max_hz: vec![500.0, 20.0],
+        critical_outside_band: vec![false, true],
     });
+}
+
+/// Constants `uint8 NAME = value` of a .msg file.
+fn msg_constants(pkg: &str, name: &str) -> Vec<(String, u8)> {
+    let path = msg_file(pkg, name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    text.lines()
+        .map(|l| l.split('#').next().unwrap().trim())
+        .filter(|l| l.contains('='))
+        .map(|l| {
+            let (lhs, rhs) = l.split_once('=').unwrap();
+            let mut it = lhs.split_whitespace();
+            assert_eq!(it.next(), Some("uint8"), "{l}");
+            (it.next().unwrap().to_string(), rhs.trim().parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn pao_margin_constants_match_msg() {
+    let want = [
+        ("VERDICT_UNKNOWN", PaoMargin::VERDICT_UNKNOWN),
+        ("VERDICT_STABLE", PaoMargin::VERDICT_STABLE),
+        ("VERDICT_UNSTABLE_VEHICLE", PaoMargin::VERDICT_UNSTABLE_VEHICLE),
+        ("VERDICT_UNSTABLE_PAO", PaoMargin::VERDICT_UNSTABLE_PAO),
+        ("LEVEL_OK", PaoMargin::LEVEL_OK),
+        ("LEVEL_WARN", PaoMargin::LEVEL_WARN),
+        ("LEVEL_ERROR", PaoMargin::LEVEL_ERROR),
+    ];
+    let got = msg_constants("biopilot_msgs", "PaoMargin");
+    assert_eq!(got.len(), want.len(), "{got:?}");
+    for (name, v) in want {
+        assert!(got.contains(&(name.to_string(), v)), "{name} = {v} not in {got:?}");
+    }
+    // The levels are diagnostic_msgs/DiagnosticStatus's.
+    assert_eq!(PaoMargin::LEVEL_WARN, DiagnosticStatus::WARN);
+    assert_eq!(PaoMargin::LEVEL_ERROR, DiagnosticStatus::ERROR);
 }
 
 #[test]

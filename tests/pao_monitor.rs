@@ -6,8 +6,10 @@ use biopilot::lti::{discretize, Discretization, Port, StateSpace, TimeDomain};
 use biopilot::node::messages::{DiagnosticStatus, Header};
 use biopilot::node::pao_dither::Dither;
 use biopilot::node::pao_live::{dither_band, estimators};
+use biopilot::node::messages::PaoMargin;
 use biopilot::node::pao_monitor::{
-    diagnostic_status, message, model_entries, Levels, OnlineEstimator,
+    diagnostic_status, flag_outside_band, message, Entry, Levels, ModelMargins, ModelResult,
+    OnlineEstimator, Snapshot,
 };
 use biopilot::node::pao_tap::TapSample;
 use faer::Mat;
@@ -96,6 +98,21 @@ fn probe(rms: f64) -> Dither {
     Dither::multisine([rms, 0.0, 0.0], 4096, 1e-3, dither_band((1.0, 20.0))).unwrap()
 }
 
+/// The model-based result at unit gearing for the pilot gain `g` (node step 1 ms).
+fn model(g: f64) -> ModelResult {
+    ModelMargins::new(&vehicle(), &pilot(g), 1e-3)
+        .unwrap()
+        .compute(&[1.0; 4])
+        .unwrap()
+}
+
+fn snapshot(r: ModelResult) -> Snapshot {
+    Snapshot {
+        entries: r.entries,
+        verdict: Some(r.verdict),
+    }
+}
+
 /// The node's estimator for that dither.
 fn estimator() -> OnlineEstimator {
     estimators(&probe(0.004), 1e-3, (1.0, 20.0), 0.3)
@@ -107,8 +124,9 @@ fn estimator() -> OnlineEstimator {
 #[test]
 fn model_margin_is_eight_over_the_pilot_gain() {
     for g in [2.0, 4.0, 6.0] {
-        let e = model_entries(&vehicle(), &pilot(g), &[1.0; 4], (1.0, 20.0)).unwrap();
+        let e = model(g).entries;
         assert_eq!(e.len(), 1);
+        assert_eq!(e[0].band_hz, (0.0, 500.0), "0 Hz to the Nyquist frequency of 1 ms");
         let m = e[0].gain_margin.unwrap();
         assert!((m - 8.0 / g).abs() < 1e-6, "g {g}: {m}");
         assert!((e[0].critical_freq_hz.unwrap() - F_CRIT_HZ).abs() < 1e-6);
@@ -149,26 +167,77 @@ fn levels_and_message() {
     assert_eq!(lv.level(Some(1.4)), DiagnosticStatus::WARN);
     assert_eq!(lv.level(Some(1.05)), DiagnosticStatus::ERROR);
     assert_eq!(lv.level(None), DiagnosticStatus::OK);
-    let e = model_entries(&vehicle(), &pilot(6.0), &[1.0; 4], (1.0, 20.0)).unwrap();
-    let m = message(Header::default(), &e, &lv);
+    let snap = snapshot(model(6.0));
+    let m = message(Header::default(), &snap, &lv);
     assert_eq!(m.axis, vec!["collective".to_string()]);
     assert_eq!(m.method, vec!["model".to_string()]);
+    assert_eq!(m.verdict, PaoMargin::VERDICT_STABLE);
+    assert!(m.unstable_freq_hz.is_empty());
     assert_eq!(
         m.level,
-        DiagnosticStatus::WARN,
+        PaoMargin::LEVEL_WARN,
         "margin 8/6 = 1.33 is a warning"
     );
-    let d = diagnostic_status("/biopilot/pilot", &e, &lv);
+    let d = diagnostic_status("/biopilot/pilot", &snap, &lv);
     assert_eq!(d.level, DiagnosticStatus::WARN);
     assert!(
-        d.message.contains("1.333") && d.message.contains("approaching"),
+        d.message.starts_with("STABLE") && d.message.contains("1.333") && d.message.contains("approaching"),
         "{}",
         d.message
     );
     assert_eq!(d.values[0].key, "collective.model");
-    let e = model_entries(&vehicle(), &pilot(7.5), &[1.0; 4], (1.0, 20.0)).unwrap();
+    assert!(d.values.iter().any(|kv| kv.key == "verdict" && kv.value == "STABLE"));
     assert_eq!(
-        diagnostic_status("n", &e, &lv).level,
+        diagnostic_status("n", &snapshot(model(7.5)), &lv).level,
         DiagnosticStatus::ERROR
     );
+}
+
+#[test]
+fn past_the_critical_gearing_the_verdict_is_pao_and_the_level_error() {
+    // Gain 10 > 8: the 3 Hz pair is unstable, created by the loop.
+    let snap = snapshot(model(10.0));
+    let lv = Levels::default();
+    let m = message(Header::default(), &snap, &lv);
+    assert_eq!(m.verdict, PaoMargin::VERDICT_UNSTABLE_PAO);
+    assert_eq!(m.level, PaoMargin::LEVEL_ERROR);
+    assert_eq!(m.unstable_freq_hz.len(), 1);
+    assert!(m.unstable_growth_rate[0] > 0.0);
+    assert_eq!(m.unstable_axis, vec!["collective".to_string()]);
+    assert_eq!(m.unstable_pao, vec![true]);
+    assert!(m.gain_margin[0] < 1.0 && (m.gain_margin[0] - 0.8).abs() < 1e-6);
+    let d = diagnostic_status("n", &snap, &lv);
+    assert!(d.message.starts_with("UNSTABLE_PAO"), "{}", d.message);
+    // Even with generous margin levels the verdict keeps the level at ERROR.
+    let lax = Levels { warn: 0.1, error: 0.05 };
+    assert_eq!(message(Header::default(), &snap, &lax).level, PaoMargin::LEVEL_ERROR);
+}
+
+#[test]
+fn online_estimate_says_what_it_can_see() {
+    let est = estimator();
+    let (lo, hi) = est.visible_band();
+    assert!(lo > 0.4 && lo < 1.0 && hi > 19.0 && hi <= 20.0, "{lo}..{hi}");
+    let s = closed_loop_samples(4.0, 20.0, 0.004);
+    let mut online = vec![est.estimate(&s, "collective").unwrap()];
+    assert_eq!(online[0].band_hz, (lo, hi));
+    // The model's critical crossing (3 Hz) is inside: no flag.
+    let model_entries = model(4.0).entries;
+    flag_outside_band(&mut online, &model_entries);
+    assert!(!online[0].critical_outside_band);
+    // A model crossing at 0.2 Hz would be invisible to this estimate: flagged.
+    let low = vec![Entry {
+        critical_freq_hz: Some(0.2),
+        ..model_entries[0].clone()
+    }];
+    flag_outside_band(&mut online, &low);
+    assert!(online[0].critical_outside_band);
+    let snap = Snapshot {
+        entries: online,
+        verdict: None,
+    };
+    let m = message(Header::default(), &snap, &Levels::default());
+    assert_eq!(m.verdict, PaoMargin::VERDICT_UNKNOWN);
+    assert_eq!(m.critical_outside_band, vec![true]);
+    assert_eq!((m.band_min_hz[0], m.band_max_hz[0]), (lo, hi));
 }

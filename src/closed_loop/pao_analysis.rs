@@ -123,6 +123,20 @@ pub struct RayMargin {
     pub continuation: Option<ContinuationCheck>,
 }
 
+impl RayMargin {
+    /// Number of unstable closed-loop modes at ray parameter `k` (a pair counts 2), from
+    /// the count at the current gearing and the crossings.
+    pub fn unstable_at(&self, k: f64) -> i64 {
+        self.unstable_at_zero
+            + self
+                .crossings
+                .iter()
+                .filter(|c| c.gearing < k)
+                .map(|c| c.change as i64)
+                .sum::<i64>()
+    }
+}
+
 /// The whole analysis at one gearing.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PaoAnalysis {

@@ -1,6 +1,11 @@
 //! Eigenvalues of a real matrix on the calling thread, and what an eigenvalue means for
 //! stability in either time domain.
 //!
+//! The matrix is balanced first (diagonal similarity by powers of two, the row/column
+//! scaling of LAPACK's gebal / Parlett & Reinsch 1969): a loop model with a gain of 1e10 in
+//! one entry and 1 elsewhere otherwise loses digits in every eigenvalue (seen: a 480 Hz
+//! crossing located 0.3 % off).
+//!
 //! Why sequential: the margin analyses solve many eigenproblems of ~150 states; with faer's
 //! global (rayon) parallelism one 150x150 solve took 9-12 ms on the shared 2-core machine and
 //! 5 ms on one thread (`examples`-style timing, 14 Dec 2026), and the callers parallelize at a
@@ -13,6 +18,54 @@ use faer::{c64, Mat, Par};
 use super::error::{LtiError, Result};
 use super::state_space::TimeDomain;
 
+/// D^-1 A D with D = diag(scale) a power-of-two scaling that makes every row and column
+/// (off the diagonal) of similar 1-norm; returns the balanced matrix and D.
+pub fn balance(a: &Mat<f64>) -> (Mat<f64>, Vec<f64>) {
+    const RADIX: f64 = 2.0;
+    let n = a.nrows();
+    let mut b = a.clone();
+    let mut scale = vec![1.0; n];
+    for _ in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += b[(j, i)].abs();
+                    r += b[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut g = r / RADIX;
+            while c < g {
+                f *= RADIX;
+                c *= RADIX * RADIX;
+            }
+            g = r * RADIX;
+            while c > g {
+                f /= RADIX;
+                c /= RADIX * RADIX;
+            }
+            if (c + r) / f < 0.95 * s {
+                done = false;
+                for j in 0..n {
+                    b[(i, j)] /= f;
+                    b[(j, i)] *= f;
+                }
+                scale[i] *= f;
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    (b, scale)
+}
+
 fn evd(a: &Mat<f64>, vectors: bool) -> Result<(Vec<c64>, Option<Mat<f64>>)> {
     let n = a.nrows();
     if n != a.ncols() {
@@ -22,6 +75,13 @@ fn evd(a: &Mat<f64>, vectors: bool) -> Result<(Vec<c64>, Option<Mat<f64>>)> {
             found: format!("{}x{}", a.nrows(), a.ncols()),
         });
     }
+    // Balancing needs finite entries (an infinite row norm never settles).
+    if (0..n).any(|i| (0..n).any(|j| !a[(i, j)].is_finite())) {
+        return Err(LtiError::Numerical(
+            "eigenvalues: the matrix has non-finite entries".into(),
+        ));
+    }
+    let (a, scale) = balance(a);
     if n == 0 {
         return Ok((Vec::new(), vectors.then(|| Mat::zeros(0, 0))));
     }
@@ -51,6 +111,14 @@ fn evd(a: &Mat<f64>, vectors: bool) -> Result<(Vec<c64>, Option<Mat<f64>>)> {
         Default::default(),
     )
     .map_err(|e| LtiError::Numerical(format!("eigenvalues: {e:?}")))?;
+    // Back to the original coordinates: v = D v_balanced.
+    if let Some(u) = u.as_mut() {
+        for i in 0..n {
+            for j in 0..n {
+                u[(i, j)] *= scale[i];
+            }
+        }
+    }
     let vals: Vec<c64> = (0..n).map(|i| c64::new(s_re[i], s_im[i])).collect();
     if vals.iter().any(|v| !v.is_finite()) {
         return Err(LtiError::Numerical("eigenvalues are not finite".into()));
@@ -176,6 +244,38 @@ mod tests {
             }
         }
         assert_eq!(count_unstable(&vals, TimeDomain::Continuous), 1);
+    }
+
+    #[test]
+    fn balancing_keeps_the_spectrum_of_a_badly_scaled_matrix() {
+        // Companion-like chain with one entry of 1e10: eigenvalues -1, -2, -3 exactly
+        // (lower triangular), hidden behind the scaling.
+        let a = Mat::from_fn(3, 3, |i, j| match (i, j) {
+            (0, 0) => -1.0,
+            (1, 1) => -2.0,
+            (2, 2) => -3.0,
+            (1, 0) => 1e10,
+            (2, 1) => 1e-10,
+            _ => 0.0,
+        });
+        let (b, d) = balance(&a);
+        for i in 0..3 {
+            for j in 0..3 {
+                let want = a[(i, j)] * d[j] / d[i];
+                assert!((b[(i, j)] - want).abs() <= 1e-12 * want.abs().max(1.0));
+            }
+        }
+        let mut ev: Vec<f64> = eigenvalues(&a).unwrap().iter().map(|v| v.re).collect();
+        ev.sort_by(f64::total_cmp);
+        assert_eq!(ev, vec![-3.0, -2.0, -1.0]);
+        let (vals, v) = eigen(&a).unwrap();
+        for (j, lam) in vals.iter().enumerate() {
+            for i in 0..3 {
+                let av: c64 = (0..3).map(|k| v[(k, j)] * a[(i, k)]).sum();
+                let scale: f64 = (0..3).map(|k| (v[(k, j)] * a[(i, k)]).norm()).sum::<f64>();
+                assert!((av - v[(i, j)] * lam).norm() <= 1e-12 * scale.max(1e-300));
+            }
+        }
     }
 
     #[test]

@@ -44,7 +44,8 @@ use serde::Serialize;
 use super::eig::s_equivalent;
 use super::error::{LtiError, Result};
 use super::small_complex::{log_distance, match_to, rel_distance};
-use super::state_space::TimeDomain;
+use super::pole_residue::ResponseEvaluator;
+use super::state_space::{StateSpace, TimeDomain};
 
 /// One sample of a ray: the characteristic loci and the base determinant.
 #[derive(Debug, Clone, PartialEq)]
@@ -447,6 +448,42 @@ pub fn ray_nyquist(
         samples: pts.len(),
         resolved,
     })
+}
+
+/// The ray of a state-space loop with every channel on it (r inputs = r outputs, u = k
+/// diag(d) y): a sampler of the loci of diag(d) L(s) (base determinant 1), and the
+/// options with its poles as hints and its unstable poles counted.
+pub fn loop_ray(
+    sys: &StateSpace,
+    dir: &[f64],
+) -> Result<(impl FnMut(f64) -> Option<RayPoint>, RayOptions)> {
+    let r = sys.n_inputs();
+    if sys.n_outputs() != r || dir.len() != r {
+        return Err(LtiError::Dimension {
+            what: "loop ray".into(),
+            expected: format!("a square loop with {r} direction entries"),
+            found: format!("{} outputs, {} entries", sys.n_outputs(), dir.len()),
+        });
+    }
+    let poles = super::eig::eigenvalues(sys.a())?;
+    let mut opts = RayOptions::new(sys.domain());
+    opts.open_loop_unstable = super::eig::count_unstable(&poles, sys.domain());
+    opts.hints = poles;
+    let mut ev = ResponseEvaluator::new(sys);
+    let domain = sys.domain();
+    let dir = dir.to_vec();
+    let mut buf = vec![c64::new(0.0, 0.0); r * r];
+    let f = move |f_hz: f64| {
+        if !ev.eval_into(ResponseEvaluator::point(domain, f_hz), &mut buf) {
+            return None;
+        }
+        let m: Vec<c64> = (0..r * r).map(|k| buf[k] * dir[k / r]).collect();
+        Some(RayPoint {
+            loci: super::small_complex::eigenvalues(r, &m),
+            base: c64::new(1.0, 0.0),
+        })
+    };
+    Ok((f, opts))
 }
 
 fn match_all(pts: &mut [(f64, RayPoint)]) {

@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""Integration test (issue 8): with parameter vehicle_model, pilot_node publishes the
-model-based PAO margin on /pilot/pao_margin (biopilot_msgs/PaoMargin) at about 10 Hz, and
-its gain margin is the one `biopilot margin --json` computes for the same models and gearing,
-and /diagnostics carries a pao_margin status with the same level.
+"""Integration test (issues 8, 15): with parameter vehicle_model, pilot_node publishes the
+model-based PAO margin on /pilot/pao_margin (biopilot_msgs/PaoMargin) at about 10 Hz: its
+verdict, unstable modes and gain margins are the ones `biopilot margin --json --fast`
+computes for the same models, gearing and step (the same analysis), the band is 0 Hz to the
+Nyquist frequency of the 1 ms step, and /diagnostics carries a pao_margin status with the
+same level, its message leading with the verdict.
 Run inside netns-run."""
 import json
 import math
@@ -31,14 +33,15 @@ def main():
     biopilot = os.environ.get("BIOPILOT", os.path.join(REPO, "target", "release", "biopilot"))
     ref = json.loads(subprocess.run(
         [biopilot, "margin", "--vehicle", vehicle, "--gearing", f"{gearing},{gearing},{gearing},{gearing}",
-         "--json"], check=True, capture_output=True, text=True).stdout)
-    # One entry per pilot axis, then the cyclic MIMO margin when the pilot drives both cyclics.
-    want_axes = [a["axis"] for a in ref["axes"]]
-    want_gm = [a["gain_margin"] for a in ref["axes"]]
-    if ref.get("cyclic_mimo"):
-        want_axes.append("cyclic")
-        want_gm.append(ref["cyclic_mimo"]["gain_margin"])
-    want = min(g for g in want_gm if g is not None)
+         "--json", "--fast"], check=True, capture_output=True, text=True).stdout)["analysis"]
+    # One entry per ray but the "all" one (each axis, then both cyclics together).
+    rays = [r for r in ref["rays"] if r["ray"] != "all"]
+    want_axes = [r["ray"] for r in rays]
+    want_gm = [r["gain_margin"] for r in rays]
+    codes = {"STABLE": m.VERDICT_STABLE, "UNSTABLE_VEHICLE": m.VERDICT_UNSTABLE_VEHICLE,
+             "UNSTABLE_PAO": m.VERDICT_UNSTABLE_PAO}
+    want_verdict = codes[ref["verdict"]["verdict"]]
+    want_modes = ref["verdict"]["unstable_modes"]
     dp = DomainParticipant(0)
     reader = DataReader(dp, Topic(dp, "rt/pilot/pao_margin", m.PaoMargin), qos=_qos(True, 100))
     diag = DataReader(dp, Topic(dp, "rt/diagnostics", m.DiagnosticArray), qos=_qos(True, 100))
@@ -75,13 +78,27 @@ def main():
         for ax, g, w in zip(msg.axis, msg.gain_margin, want_gm):
             same = math.isnan(g) if w is None else math.isclose(g, w, rel_tol=1e-9)
             check(same, f"{ax} gain margin {g} == biopilot margin {w}")
-        # The message's level follows the smallest margin over the axes (NaN: none found).
-        gm = min(g for g in msg.gain_margin if not math.isnan(g))
+        check(msg.verdict == want_verdict,
+              f"verdict {msg.verdict} == biopilot margin's {ref['verdict']['verdict']} ({want_verdict})")
+        check(len(msg.unstable_freq_hz) == len(want_modes)
+              and all(math.isclose(f, w["freq_hz"], rel_tol=1e-9)
+                      for f, w in zip(msg.unstable_freq_hz, want_modes))
+              and list(msg.unstable_pao) == [w["pao"] for w in want_modes]
+              and list(msg.unstable_axis) == [w["dominant_axis"] for w in want_modes],
+              f"unstable modes {list(msg.unstable_freq_hz)} Hz {list(msg.unstable_axis)} "
+              f"pao {list(msg.unstable_pao)} == {[(w['freq_hz'], w['dominant_axis'], w['pao']) for w in want_modes]}")
+        check(all(lo == 0.0 and hi == 500.0 for lo, hi in zip(msg.band_min_hz, msg.band_max_hz)),
+              f"model band {list(zip(msg.band_min_hz, msg.band_max_hz))} = 0..500 Hz")
+        # The level: the smallest margin's, and ERROR whenever the verdict is PAO.
+        gm = min((g for g in msg.gain_margin if not math.isnan(g)), default=math.inf)
         rate = (len(got) - 1) / span if span > 0 else 0.0
         check(5.0 < rate < 15.0, f"rate {rate:.1f} Hz (period 0.1 s)")
-        level = 2 if gm <= 1.1 else 1 if gm <= 1.5 else 0
-        check(msg.level == level, f"level {msg.level} for margin {gm:.3f}")
-        check(pao_status is not None and pao_status.level == level,
+        level = m.LEVEL_ERROR if gm <= 1.1 else m.LEVEL_WARN if gm <= 1.5 else m.LEVEL_OK
+        if msg.verdict == m.VERDICT_UNSTABLE_PAO:
+            level = m.LEVEL_ERROR
+        check(msg.level == level, f"level {msg.level} for margin {gm:.3f}, verdict {msg.verdict}")
+        check(pao_status is not None and pao_status.level == level
+              and pao_status.message.startswith(ref["verdict"]["verdict"]),
               f"/diagnostics pao_margin status: {pao_status and (pao_status.level, pao_status.message)}")
     check(code == 0, f"clean exit (code {code})")
     if failures:

@@ -15,7 +15,12 @@ sample the online estimate used):
      15 %, the model-based margin taken as the loop the estimate saw: G* over the mean gearing
      of the estimate's window (the estimate averages the loop over its last pao.window_s);
   3. the online margin reaches the WARN level (1.5) before the loop becomes unstable (model
-     margin below 1: G > G*), and /diagnostics says WARN or worse by then.
+     margin below 1: G > G*), and /diagnostics says WARN or worse by then;
+  4. the verdict field follows the ramp through the critical gearing: no PAO while G < G*
+     (STABLE, or UNSTABLE_VEHICLE for the hover model's own slow oscillation), UNSTABLE_PAO
+     with level ERROR once G > G*, switching where the model margin crosses 1;
+  5. the online entry says which band it sees (the dither's lines, 0.5..20 Hz) and is not
+     flagged: the model's critical frequency lies inside it.
 Run inside netns-run."""
 import json
 import math
@@ -57,8 +62,8 @@ def check(cond, what, failures):
 
 def critical():
     out = subprocess.run([BIOPILOT, "margin", "--vehicle", VEHICLE, "--gearing", "1,0,0,0",
-                          "--json"], check=True, capture_output=True, text=True).stdout
-    ax = next(a for a in json.loads(out)["axes"] if a["axis"] == "collective")
+                          "--json", "--fast"], check=True, capture_output=True, text=True).stdout
+    ax = next(a for a in json.loads(out)["analysis"]["rays"] if a["ray"] == "collective")
     return ax["critical_gearing"], ax["critical_freq_hz"]
 
 
@@ -68,6 +73,13 @@ def entry(msg, axis, method):
             g = msg.gain_margin[k]
             return (None if math.isnan(g) else g), msg.confidence[k]
     return None, 0.0
+
+
+def band(msg, axis, method):
+    for k, (a, me) in enumerate(zip(msg.axis, msg.method)):
+        if a == axis and me == method:
+            return msg.band_min_hz[k], msg.band_max_hz[k], msg.critical_outside_band[k]
+    return None
 
 
 def main():
@@ -91,8 +103,9 @@ def main():
         "gearing.cyclic_lateral": 0.0, "gearing.pedals": 0.0, "hold.enable": "true",
         "gearing_ramp.collective": rate, "gearing_ramp.start_s": WINDOW_S,
         "lockstep.kick_period_s": 0.2}))
-    # (stamp_ns, model margin, online margin, online confidence, level)
+    # (stamp_ns, model margin, online margin, online confidence, level, verdict)
     rows, diag_levels = [], []
+    online_band = None
     t_wall0 = time.monotonic()
     unstable_for = 0.0
     try:
@@ -103,7 +116,8 @@ def main():
                 ns = to_ns(s.header.stamp.sec, s.header.stamp.nanosec)
                 mm, _ = entry(s, "collective", "model")
                 om, oc = entry(s, "collective", "online")
-                rows.append((ns, mm, om, oc, s.level))
+                rows.append((ns, mm, om, oc, s.level, s.verdict))
+                online_band = band(s, "collective", "online") or online_band
             for a in diag.take(N=1000):
                 for st in getattr(a, "status", []):
                     if st.name.endswith("pao_margin"):
@@ -150,7 +164,7 @@ def main():
     last_print = -1e9
     first_warn_online = None
     for k, r in enumerate(rows):
-        ns, m_now, om, oc, level = r
+        ns, m_now, om, oc, level, _ = r
         if om is not None and om <= WARN and first_warn_online is None:
             first_warn_online = t[k]
         if t[k] < WINDOW_S + 5.0 or om is None or m_now < 1.05:
@@ -177,6 +191,26 @@ def main():
     check(any(d[1] >= 1 for d in diag_levels),
           f"/diagnostics pao_margin reached WARN/ERROR "
           f"({[d[1] for d in diag_levels][-1:] if diag_levels else 'none'})", failures)
+    # 4. The verdict through the critical gearing.
+    before = [r for r in rows if r[1] > 1.02]
+    after = [r for r in rows if r[1] < 0.98]
+    no_pao = {m.VERDICT_STABLE, m.VERDICT_UNSTABLE_VEHICLE}
+    check(len(before) > 20 and all(r[5] in no_pao for r in before),
+          f"verdict below G*: {sorted({r[5] for r in before})} (want no PAO: "
+          f"{sorted(no_pao)}) over {len(before)} messages", failures)
+    check(len(after) > 5 and all(r[5] == m.VERDICT_UNSTABLE_PAO and r[4] == m.LEVEL_ERROR
+                                 for r in after),
+          f"verdict above G*: {sorted({(r[5], r[4]) for r in after})} (want UNSTABLE_PAO, "
+          f"ERROR) over {len(after)} messages", failures)
+    first_pao = next((t[k] for k, r in enumerate(rows) if r[5] == m.VERDICT_UNSTABLE_PAO), None)
+    check(first_pao is not None and t_unstable is not None and abs(first_pao - t_unstable) < 5.0,
+          f"first UNSTABLE_PAO at t = {first_pao} s, model margin < 1 from t = {t_unstable} s",
+          failures)
+    # 5. The online estimate's band.
+    check(online_band is not None and 0.4 < online_band[0] < 1.0 and 19.0 < online_band[1] <= 20.0
+          and online_band[2] is False,
+          f"online band {online_band} (the dither's lines; critical {f_star:.3f} Hz inside)",
+          failures)
     lost = diag_levels[-1][3] if diag_levels else -1
     check(lost == 0, f"the monitor lost no tap samples (tap_lost {lost})", failures)
     check(codes[0] == 0, f"pilot_node clean exit (code {codes[0]})", failures)

@@ -122,7 +122,21 @@ def msg_path(pkg, name):
 
 
 PRIMS = {"int32": "int32", "uint32": "uint32", "uint64": "uint64", "float64": "float64",
-         "byte": "uint8", "uint8": "uint8", "string": "str"}
+         "byte": "uint8", "uint8": "uint8", "string": "str", "bool": "bool"}
+
+
+def test_pao_margin_constants_match_msg():
+    pytest.importorskip("cyclonedds")
+    from biopilot_harness import msgs_cyclone as m
+    consts = {}
+    with open(msg_path("biopilot_msgs", "PaoMargin")) as f:
+        for line in f:
+            line = line.split("#", 1)[0].strip()
+            if "=" in line:
+                lhs, rhs = line.split("=")
+                consts[lhs.split()[1]] = int(rhs)
+    assert consts == {k: getattr(m, k) for k in consts}
+    assert len(consts) == 7
 
 
 def test_cyclone_types_match_msg_files():
@@ -144,7 +158,8 @@ def test_cyclone_types_match_msg_files():
             text = repr(hint)
             if base in PRIMS:
                 want = PRIMS[base]
-                assert want in text or (want == "str" and hint is str), (cls, name, text)
+                assert want in text or (want in ("str", "bool") and hint is eval(want)), \
+                    (cls, name, text)
             else:
                 assert base in text, (cls, name, text)
             assert typ.endswith("[]") == ("sequence" in text), (cls, name, text)

@@ -78,13 +78,26 @@ class DiagnosticArray(IdlStruct, typename=dds_name("diagnostic_msgs", "Diagnosti
 @dataclass
 class PaoMargin(IdlStruct, typename=dds_name("biopilot_msgs", "PaoMargin")):
     header: Header = field(default_factory=Header)
+    verdict: uint8 = 0
+    level: uint8 = 0
+    unstable_freq_hz: sequence[float64] = field(default_factory=list)
+    unstable_growth_rate: sequence[float64] = field(default_factory=list)
+    unstable_axis: sequence[str] = field(default_factory=list)
+    unstable_pao: sequence[bool] = field(default_factory=list)
     axis: sequence[str] = field(default_factory=list)
     method: sequence[str] = field(default_factory=list)
     gain_margin: sequence[float64] = field(default_factory=list)
     critical_freq_hz: sequence[float64] = field(default_factory=list)
     phase_margin_deg: sequence[float64] = field(default_factory=list)
     confidence: sequence[float64] = field(default_factory=list)
-    level: uint8 = 0
+    band_min_hz: sequence[float64] = field(default_factory=list)
+    band_max_hz: sequence[float64] = field(default_factory=list)
+    critical_outside_band: sequence[bool] = field(default_factory=list)
+
+
+# PaoMargin constants (msg/biopilot_msgs/msg/PaoMargin.msg).
+VERDICT_UNKNOWN, VERDICT_STABLE, VERDICT_UNSTABLE_VEHICLE, VERDICT_UNSTABLE_PAO = 0, 1, 2, 3
+LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2
 
 
 @dataclass
