@@ -92,7 +92,10 @@ fn margin_population_runs_and_reports_its_envelope() {
     let v: Value = serde_json::from_str(&out).unwrap();
     let env = &v["envelope"];
     assert_eq!(env["members"], 3);
-    assert_eq!(env["analysed"].as_u64().unwrap() + env["failed"].as_u64().unwrap(), 3);
+    assert_eq!(
+        env["analysed"].as_u64().unwrap() + env["failed"].as_u64().unwrap(),
+        3
+    );
     let members = v["members"].as_array().unwrap();
     assert_eq!(members.len(), 3);
     let coll = env["rays"]
@@ -109,7 +112,9 @@ fn margin_population_runs_and_reports_its_envelope() {
         .collect();
     // P5 <= P50 <= P95 within [min, max] of the members' own critical gearings.
     let p = |k: &str| coll[k].as_f64().unwrap();
-    assert!(p("min") <= p("p5") && p("p5") <= p("p50") && p("p50") <= p("p95") && p("p95") <= p("max"));
+    assert!(
+        p("min") <= p("p5") && p("p5") <= p("p50") && p("p50") <= p("p95") && p("p95") <= p("max")
+    );
     let mut own: Vec<f64> = members
         .iter()
         .filter_map(|m| {
@@ -351,4 +356,66 @@ fn sim_excitation_ramp_and_hold_options_work_and_bad_values_are_named() {
             "{args:?}: {err}"
         );
     }
+}
+
+/// Issue 15's reproducer: with the yaw inertia doubled the collective loop goes unstable
+/// through a ~1 Hz crossing (lag-yaw coupling) below the old 1-20 Hz search band's lower
+/// edge; main printed a gain margin of 2.24 there. The analysis must report that crossing,
+/// call the loop unstable at gearing 1, and agree with the closed-loop eigenvalues either
+/// side of the critical gearing.
+#[test]
+fn doubled_yaw_inertia_is_not_called_safe() {
+    use biopilot::closed_loop::closed_loop;
+    use biopilot::lti::poles;
+    use biopilot::model_file::ModelFile;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("puma_izz2.json");
+    let p = path.to_str().unwrap();
+    let (code, _, err) = run(&["puma", "linearize", "--izz-scale", "2", "-o", p]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, out, err) = run(&["margin", "--vehicle", p, "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let a = &v["analysis"];
+    let coll = a["rays"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["ray"] == "collective")
+        .unwrap();
+    let k = coll["critical_gearing"].as_f64().unwrap();
+    let f = coll["critical_freq_hz"].as_f64().unwrap();
+    assert!(
+        (0.9..1.1).contains(&f),
+        "critical frequency {f} Hz (issue: 0.985 Hz)"
+    );
+    assert!(k < 1.0, "critical gearing {k} (issue: 0.45)");
+    assert!(coll["gain_margin"].as_f64().unwrap() < 1.0);
+    assert_eq!(coll["stable"], false);
+    assert_ne!(a["verdict"]["verdict"], "STABLE");
+    assert!(
+        a["verdict"]["unstable_modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m["pao"] == true && (m["freq_hz"].as_f64().unwrap() - f).abs() < 0.1),
+        "{}",
+        a["verdict"]
+    );
+    // Eigenvalue truth: one more unstable pair just above the critical collective gearing
+    // than just below it (other axes at 1), the new pair near f.
+    let veh = ModelFile::load(&path).unwrap().model;
+    let pil = default_pilot().model;
+    let unstable = |g: f64| -> Vec<f64> {
+        let cl = closed_loop(&veh, &pil, &[g, 1.0, 1.0, 1.0]).unwrap();
+        poles(&cl)
+            .unwrap()
+            .iter()
+            .filter(|q| q.re > 1e-9 * (1.0 + q.re.hypot(q.im)))
+            .map(|q| q.im.abs() / (2.0 * std::f64::consts::PI))
+            .collect()
+    };
+    let (below, above) = (unstable(0.98 * k), unstable(1.02 * k));
+    assert_eq!(above.len(), below.len() + 2, "{below:?} -> {above:?}");
+    assert!(above.iter().any(|x| (x - f).abs() < 0.02 * f), "{above:?}");
 }

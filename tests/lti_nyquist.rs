@@ -48,9 +48,16 @@ fn discrete_loop_crosses_near_the_nyquist_frequency() {
     let f = (r * t.cos()).acos() / (2.0 * std::f64::consts::PI * dt);
     assert!(ny.resolved);
     assert_eq!(ny.crossings.len(), 1, "{:?}", ny.crossings);
-    assert!((ny.crossings[0].gain - k).abs() < 1e-9 * k, "{:?}", ny.crossings);
+    assert!(
+        (ny.crossings[0].gain - k).abs() < 1e-9 * k,
+        "{:?}",
+        ny.crossings
+    );
     assert!((ny.crossings[0].freq_hz - f).abs() < 1e-7 * f);
-    assert!(f > 400.0 && f < 500.0, "{f} Hz is near the 500 Hz Nyquist frequency");
+    assert!(
+        f > 400.0 && f < 500.0,
+        "{f} Hz is near the 500 Hz Nyquist frequency"
+    );
     assert_eq!(ny.crossings[0].change, 2);
     let rl = root_locus(&sys, &[1.0], LocusOptions::up_to(3.0 * k)).unwrap();
     assert_eq!(rl.crossings.len(), 1);
@@ -88,7 +95,11 @@ fn random_loop(g: &mut Lcg, n: usize, r: usize, unstable: bool) -> StateSpace {
     while k < n {
         let w = 2.0 * std::f64::consts::PI * 10f64.powf(-1.3 + 3.0 * 0.5 * (g.next() + 1.0));
         let z = 0.02 + 0.58 * 0.5 * (g.next() + 1.0);
-        let sigma = if unstable && k == 0 { 0.2 * w * z } else { -w * z };
+        let sigma = if unstable && k == 0 {
+            0.2 * w * z
+        } else {
+            -w * z
+        };
         if k + 1 < n {
             let wd = w * (1.0 - z * z).sqrt();
             a[(k, k)] = sigma;
@@ -123,7 +134,10 @@ fn random_loops_count_like_the_eigenvalues() {
         let ny = ray_nyquist(r, &mut eval, &opts).unwrap();
         assert!(ny.resolved, "trial {trial}");
         let fam = RayFamily::new(&sys, &dir).unwrap();
-        let z0 = count_unstable(&eigenvalues(&fam.matrix(0.0).unwrap()).unwrap(), sys.domain());
+        let z0 = count_unstable(
+            &eigenvalues(&fam.matrix(0.0).unwrap()).unwrap(),
+            sys.domain(),
+        );
         assert_eq!(ny.unstable_at_zero, z0 as i64, "trial {trial}");
         // Gains from 1e-2 to 1e2 of the first crossing's scale.
         let scale = ny.crossings.first().map_or(1.0, |c| c.gain);
@@ -147,10 +161,18 @@ fn random_loops_count_like_the_eigenvalues() {
             .iter()
             .filter(|c| c.gain < 10.0 * scale * (1.0 - 1e-6))
             .collect();
-        assert_eq!(inside.len(), rl.crossings.len(), "trial {trial}: {inside:?} vs {:?}", rl.crossings);
+        assert_eq!(
+            inside.len(),
+            rl.crossings.len(),
+            "trial {trial}: {inside:?} vs {:?}",
+            rl.crossings
+        );
         for (a, b) in inside.iter().zip(&rl.crossings) {
             assert_eq!(a.change, b.change, "trial {trial}");
-            assert!((a.gain - b.gain).abs() < 1e-6 * a.gain, "trial {trial}: {a:?} {b:?}");
+            assert!(
+                (a.gain - b.gain).abs() < 1e-6 * a.gain,
+                "trial {trial}: {a:?} {b:?}"
+            );
         }
         cases += 1;
     }

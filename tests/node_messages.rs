@@ -188,7 +188,10 @@ fn pao_margin_constants_match_msg() {
     let want = [
         ("VERDICT_UNKNOWN", PaoMargin::VERDICT_UNKNOWN),
         ("VERDICT_STABLE", PaoMargin::VERDICT_STABLE),
-        ("VERDICT_UNSTABLE_VEHICLE", PaoMargin::VERDICT_UNSTABLE_VEHICLE),
+        (
+            "VERDICT_UNSTABLE_VEHICLE",
+            PaoMargin::VERDICT_UNSTABLE_VEHICLE,
+        ),
         ("VERDICT_UNSTABLE_PAO", PaoMargin::VERDICT_UNSTABLE_PAO),
         ("LEVEL_OK", PaoMargin::LEVEL_OK),
         ("LEVEL_WARN", PaoMargin::LEVEL_WARN),
@@ -197,7 +200,10 @@ fn pao_margin_constants_match_msg() {
     let got = msg_constants("biopilot_msgs", "PaoMargin");
     assert_eq!(got.len(), want.len(), "{got:?}");
     for (name, v) in want {
-        assert!(got.contains(&(name.to_string(), v)), "{name} = {v} not in {got:?}");
+        assert!(
+            got.contains(&(name.to_string(), v)),
+            "{name} = {v} not in {got:?}"
+        );
     }
     // The levels are diagnostic_msgs/DiagnosticStatus's.
     assert_eq!(PaoMargin::LEVEL_WARN, DiagnosticStatus::WARN);

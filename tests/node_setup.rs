@@ -113,7 +113,9 @@ fn params_file_applies_before_overrides() {
 
 #[test]
 fn vehicle_model_gives_the_model_based_pao_margin() {
-    use biopilot::closed_loop::{axis_margin, default_pilot, default_vehicle};
+    use biopilot::closed_loop::{
+        analyze, default_pilot, default_vehicle, AnalysisOptions, LoopModel,
+    };
     let s = setup(&[]).unwrap();
     assert!(s.pao_model.is_none(), "no vehicle model: no PAO margin");
     assert!(s.pao_online.is_none(), "online margin off by default");
@@ -126,31 +128,28 @@ fn vehicle_model_gives_the_model_based_pao_margin() {
     )))
     .unwrap();
     assert_eq!(s.pao_topic, "/pilot/pao_margin");
-    let e = s.pao_model.unwrap().1;
-    // One entry per pilot output axis, plus the cyclic MIMO margin when the pilot drives
-    // both cyclic axes (the embedded full pilot drives all three).
-    let pilot = default_pilot();
-    let n_out = pilot.model.outputs().len();
-    let has_cyclic = ["cyclic_longitudinal", "cyclic_lateral"]
-        .iter()
-        .all(|c| pilot.model.output_index(c).is_ok());
-    assert_eq!(e.len(), n_out + usize::from(has_cyclic));
-    assert_eq!((e[0].axis.as_str(), e[0].method), ("collective", "model"));
-    if has_cyclic {
-        assert_eq!(e[n_out].axis, "cyclic");
+    let step_s = s.params.step_s();
+    let r = s.pao_model.unwrap().1;
+    // The library's analysis of the same loop at the same gearing and step: one entry per
+    // ray but "all" (each pilot axis, then both cyclics together), the same verdict.
+    let mut lm = LoopModel::new(&default_vehicle().unwrap().model, &default_pilot().model).unwrap();
+    let opts = AnalysisOptions {
+        step_s,
+        ..AnalysisOptions::default()
+    };
+    let lib = analyze(&mut lm, &[0.5; 4], &opts).unwrap();
+    let rays: Vec<_> = lib.rays.iter().filter(|r| r.ray != "all").collect();
+    assert_eq!(r.entries.len(), rays.len());
+    assert_eq!(r.verdict.verdict, lib.verdict.verdict);
+    for (e, l) in r.entries.iter().zip(&rays) {
+        assert_eq!((e.axis.as_str(), e.method), (l.ray.as_str(), "model"));
+        assert_eq!(e.gain_margin, l.gain_margin, "{}", e.axis);
+        assert_eq!(e.band_hz, (0.0, 0.5 / step_s));
     }
-    let lib = axis_margin(
-        &default_vehicle().unwrap().model,
-        &default_pilot().model,
-        &[0.5; 4],
-        "collective",
-        (1.0, 20.0),
-    )
-    .unwrap();
-    assert_eq!(e[0].gain_margin, lib.gain_margin);
+    assert_eq!(r.entries[0].axis, "collective");
     // Gain margin = critical gearing / current gearing.
-    let m = e[0].gain_margin.unwrap();
-    assert!((m * 0.5 - lib.critical_gearing.unwrap()).abs() < 1e-12);
+    let m = r.entries[0].gain_margin.unwrap();
+    assert!((m * 0.5 - rays[0].critical_gearing.unwrap()).abs() < 1e-12);
     let err = setup(&argv("--ros-args -p vehicle_model:=/no/such/puma.json")).unwrap_err();
     assert!(err.contains("parameter vehicle_model"), "{err}");
 }

@@ -3,10 +3,10 @@
 //! L = P V reaches +1 at w = sqrt(3) w0 with margin 8/g (Routh). (a) from the model, (b) online
 //! from the node's signals in closed loop with a probing dither and an unknown disturbance.
 use biopilot::lti::{discretize, Discretization, Port, StateSpace, TimeDomain};
+use biopilot::node::messages::PaoMargin;
 use biopilot::node::messages::{DiagnosticStatus, Header};
 use biopilot::node::pao_dither::Dither;
 use biopilot::node::pao_live::{dither_band, estimators};
-use biopilot::node::messages::PaoMargin;
 use biopilot::node::pao_monitor::{
     diagnostic_status, flag_outside_band, message, Entry, Levels, ModelMargins, ModelResult,
     OnlineEstimator, Snapshot,
@@ -126,7 +126,11 @@ fn model_margin_is_eight_over_the_pilot_gain() {
     for g in [2.0, 4.0, 6.0] {
         let e = model(g).entries;
         assert_eq!(e.len(), 1);
-        assert_eq!(e[0].band_hz, (0.0, 500.0), "0 Hz to the Nyquist frequency of 1 ms");
+        assert_eq!(
+            e[0].band_hz,
+            (0.0, 500.0),
+            "0 Hz to the Nyquist frequency of 1 ms"
+        );
         let m = e[0].gain_margin.unwrap();
         assert!((m - 8.0 / g).abs() < 1e-6, "g {g}: {m}");
         assert!((e[0].critical_freq_hz.unwrap() - F_CRIT_HZ).abs() < 1e-6);
@@ -181,12 +185,17 @@ fn levels_and_message() {
     let d = diagnostic_status("/biopilot/pilot", &snap, &lv);
     assert_eq!(d.level, DiagnosticStatus::WARN);
     assert!(
-        d.message.starts_with("STABLE") && d.message.contains("1.333") && d.message.contains("approaching"),
+        d.message.starts_with("STABLE")
+            && d.message.contains("1.333")
+            && d.message.contains("approaching"),
         "{}",
         d.message
     );
     assert_eq!(d.values[0].key, "collective.model");
-    assert!(d.values.iter().any(|kv| kv.key == "verdict" && kv.value == "STABLE"));
+    assert!(d
+        .values
+        .iter()
+        .any(|kv| kv.key == "verdict" && kv.value == "STABLE"));
     assert_eq!(
         diagnostic_status("n", &snapshot(model(7.5)), &lv).level,
         DiagnosticStatus::ERROR
@@ -209,15 +218,24 @@ fn past_the_critical_gearing_the_verdict_is_pao_and_the_level_error() {
     let d = diagnostic_status("n", &snap, &lv);
     assert!(d.message.starts_with("UNSTABLE_PAO"), "{}", d.message);
     // Even with generous margin levels the verdict keeps the level at ERROR.
-    let lax = Levels { warn: 0.1, error: 0.05 };
-    assert_eq!(message(Header::default(), &snap, &lax).level, PaoMargin::LEVEL_ERROR);
+    let lax = Levels {
+        warn: 0.1,
+        error: 0.05,
+    };
+    assert_eq!(
+        message(Header::default(), &snap, &lax).level,
+        PaoMargin::LEVEL_ERROR
+    );
 }
 
 #[test]
 fn online_estimate_says_what_it_can_see() {
     let est = estimator();
     let (lo, hi) = est.visible_band();
-    assert!(lo > 0.4 && lo < 1.0 && hi > 19.0 && hi <= 20.0, "{lo}..{hi}");
+    assert!(
+        lo > 0.4 && lo < 1.0 && hi > 19.0 && hi <= 20.0,
+        "{lo}..{hi}"
+    );
     let s = closed_loop_samples(4.0, 20.0, 0.004);
     let mut online = vec![est.estimate(&s, "collective").unwrap()];
     assert_eq!(online[0].band_hz, (lo, hi));

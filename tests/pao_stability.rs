@@ -175,7 +175,11 @@ fn a_crossing_above_the_nyquist_frequency_of_the_step_is_found_and_flagged() {
 /// all three, and the cyclic pair two.
 #[test]
 fn decoupled_axes_cross_at_their_own_frequencies_and_the_all_ray_at_each() {
-    let design = [(0.3, 2.0, "collective", "accel_z"), (0.9, 3.0, "cyclic_longitudinal", "accel_x"), (15.0, 5.0, "cyclic_lateral", "accel_y")];
+    let design = [
+        (0.3, 2.0, "collective", "accel_z"),
+        (0.9, 3.0, "cyclic_longitudinal", "accel_x"),
+        (15.0, 5.0, "cyclic_lateral", "accel_y"),
+    ];
     let n = 9;
     let mut a = Mat::<f64>::zeros(n, n);
     let mut b = Mat::<f64>::zeros(n, 3);
@@ -220,7 +224,11 @@ fn decoupled_axes_cross_at_their_own_frequencies_and_the_all_ray_at_each() {
     for (i, (f, kc, axis, _)) in design.iter().enumerate() {
         let r = an.ray(axis).unwrap();
         assert_eq!(r.crossings.len(), 1, "{axis}: {:?}", r.crossings);
-        assert!((r.crossings[0].gearing - kc).abs() < 1e-7 * kc, "{axis}: {:?}", r.crossings);
+        assert!(
+            (r.crossings[0].gearing - kc).abs() < 1e-7 * kc,
+            "{axis}: {:?}",
+            r.crossings
+        );
         assert!((r.crossings[0].freq_hz - f).abs() < 1e-7 * f);
         assert!((r.gain_margin.unwrap() - kc).abs() < 1e-7 * kc);
         check_on_grid(&v, &p, r, &|k| {
@@ -231,10 +239,17 @@ fn decoupled_axes_cross_at_their_own_frequencies_and_the_all_ray_at_each() {
     }
     let all = an.ray("all").unwrap();
     assert!(all.continuation.as_ref().unwrap().agrees, "{all:?}");
-    let got: Vec<(f64, f64)> = all.crossings.iter().map(|c| (c.gearing, c.freq_hz)).collect();
+    let got: Vec<(f64, f64)> = all
+        .crossings
+        .iter()
+        .map(|c| (c.gearing, c.freq_hz))
+        .collect();
     assert_eq!(got.len(), 3, "{got:?}");
     for ((k, f), (fd, kc, _, _)) in got.iter().zip(&design) {
-        assert!((k - kc).abs() < 1e-7 * kc && (f - fd).abs() < 1e-7 * fd, "{got:?}");
+        assert!(
+            (k - kc).abs() < 1e-7 * kc && (f - fd).abs() < 1e-7 * fd,
+            "{got:?}"
+        );
     }
     check_on_grid(&v, &p, all, &|k| [k, k, k, 0.0]);
     assert_eq!(an.ray("cyclic").unwrap().crossings.len(), 2);
@@ -294,13 +309,20 @@ fn conditionally_stable_loop_has_a_critical_gearing_on_either_side() {
     assert!(r.continuation.as_ref().unwrap().agrees, "{r:?}");
     // Independent numbers (a 400k-point frequency scan of the same L): 0.0174 at 0.389 Hz,
     // 0.515 at 1.59 Hz, 4.87 at 6.51 Hz.
-    for (c, (k, f)) in r.crossings.iter().zip([(0.0174, 0.389), (0.515, 1.592), (4.870, 6.508)]) {
+    for (c, (k, f)) in r
+        .crossings
+        .iter()
+        .zip([(0.0174, 0.389), (0.515, 1.592), (4.870, 6.508)])
+    {
         assert!((c.gearing - k).abs() < 2e-3 * k.max(0.1) && (c.freq_hz - f).abs() < 2e-3 * f);
     }
     assert_eq!(an.verdict.verdict, VerdictKind::Stable);
     assert!(r.stable);
     let (up, down) = (r.gain_margin.unwrap(), r.lower_gain_margin.unwrap());
-    assert!((up - r.crossings[2].gearing).abs() < 1e-12 && (down - r.crossings[1].gearing).abs() < 1e-12);
+    assert!(
+        (up - r.crossings[2].gearing).abs() < 1e-12
+            && (down - r.crossings[1].gearing).abs() < 1e-12
+    );
     check_on_grid(&v, &p, r, &collective_only);
     // In the unstable pocket the verdict is PAO and the gain margin < 1.
     let an = run(&v, &p, 0.1, false);
@@ -370,11 +392,17 @@ fn cyclic_pair_ray_finds_the_weakest_direction() {
         let pair = an.ray("cyclic").unwrap();
         assert!(pair.continuation.as_ref().unwrap().agrees, "{pair:?}");
         let first = &pair.crossings[0];
-        assert!((first.gearing - 4.0).abs() < 1e-7, "angle {angle}: {first:?}");
+        assert!(
+            (first.gearing - 4.0).abs() < 1e-7,
+            "angle {angle}: {first:?}"
+        );
         assert!((first.freq_hz - 3f64.sqrt() / TWO_PI).abs() < 1e-7);
         assert!((pair.gain_margin.unwrap() - 4.0).abs() < 1e-7);
         // The weaker direction crosses at 4, the other at 8.
-        assert!(pair.crossings.iter().any(|c| (c.gearing - 8.0).abs() < 1e-6));
+        assert!(pair
+            .crossings
+            .iter()
+            .any(|c| (c.gearing - 8.0).abs() < 1e-6));
         check_on_grid(&v, &p, pair, &|k| [0.0, k, k, 0.0]);
         for axis in ["cyclic_longitudinal", "cyclic_lateral"] {
             let r = an.ray(axis).unwrap();

@@ -43,8 +43,8 @@ use serde::Serialize;
 
 use super::eig::s_equivalent;
 use super::error::{LtiError, Result};
-use super::small_complex::{log_distance, match_to, rel_distance};
 use super::pole_residue::ResponseEvaluator;
+use super::small_complex::{log_distance, match_to, rel_distance};
 use super::state_space::{StateSpace, TimeDomain};
 
 /// One sample of a ray: the characteristic loci and the base determinant.
