@@ -11,7 +11,8 @@
 use biopilot::closed_loop::{
     analyze, closed_loop, AnalysisOptions, LoopModel, PaoAnalysis, RayMargin, VerdictKind,
 };
-use biopilot::lti::{poles, Port, StateSpace, TimeDomain};
+use biopilot::lti::eig::eigenvalues;
+use biopilot::lti::{Port, StateSpace, TimeDomain};
 use faer::Mat;
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
@@ -88,11 +89,13 @@ fn run(v: &StateSpace, p: &StateSpace, g: f64, continuation: bool) -> PaoAnalysi
     analyze(&mut lm, &[g, 0.0, 0.0, 0.0], &opts).unwrap()
 }
 
+/// The truth: eigenvalues of the closed loop's A, balanced first (`lti::eig`; the 480 Hz
+/// cubic has entries of 1e10 next to 1, where an unbalanced solve misplaces the crossing).
 fn unstable_eigenvalues(v: &StateSpace, p: &StateSpace, g: [f64; 4]) -> i64 {
-    poles(&closed_loop(v, p, &g).unwrap())
+    eigenvalues(closed_loop(v, p, &g).unwrap().a())
         .unwrap()
         .iter()
-        .filter(|q| q.re > 1e-9 * (1.0 + q.re.hypot(q.im)))
+        .filter(|q| q.re > 1e-9 * (1.0 + q.norm()))
         .count() as i64
 }
 
