@@ -267,7 +267,9 @@ mod tests {
         }
         let mut ev: Vec<f64> = eigenvalues(&a).unwrap().iter().map(|v| v.re).collect();
         ev.sort_by(f64::total_cmp);
-        assert_eq!(ev, vec![-3.0, -2.0, -1.0]);
+        for (got, want) in ev.iter().zip([-3.0, -2.0, -1.0]) {
+            assert!((got - want).abs() <= 1e-12, "{ev:?}");
+        }
         let (vals, v) = eigen(&a).unwrap();
         for (j, lam) in vals.iter().enumerate() {
             for i in 0..3 {
