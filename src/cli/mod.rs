@@ -20,7 +20,9 @@ mod pilot_select;
 mod puma;
 mod puma_simulate;
 mod reduce;
+mod replay;
 mod sim;
+mod sim_mcap;
 mod subject;
 mod sweep;
 mod torso;
@@ -73,6 +75,9 @@ pub enum Command {
     Bounce(bounce::BounceArgs),
     /// PAO verdict and margins of the pilot-vehicle loop (every crossing 0 Hz..Nyquist, per axis, cyclic pair, all axes; --sample: over a population)
     Margin(margin::MarginArgs),
+    /// Publish a recorded /cockpit/accel stream (MCAP) into a lockstep pilot_node and
+    /// compare its answers with the recorded ones, bit for bit
+    Replay(replay::ReplayArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -118,5 +123,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sim(args) => sim::run(&args),
         Command::Bounce(args) => bounce::run(&args),
         Command::Margin(args) => margin::run(&args),
+        Command::Replay(args) => replay::run(&args),
     }
 }

@@ -7,27 +7,39 @@ use std::time::Duration;
 use ros2_client::ParameterValue;
 use tokio::sync::watch;
 
-use super::dds_setup::{dds_err, publisher, shutdown_signal, start_node, subscription};
+use super::dds_setup::{
+    dds_err, node_main, publisher, start_node, subscription, NodeIdentity, StopSignals,
+};
 use futures::StreamExt;
 
 use super::diagnostics::Diagnostics;
 use super::io::{input_task, OutputTask};
 use super::lockstep_io::lockstep_task;
+use super::media::{Media, MediaConfig, Tap};
 use super::messages::{
-    AccelStamped, DiagnosticArray, Float64MultiArray, Header, InceptorDeflection, PaoMargin, Time,
+    AccelStamped, Clock, DiagnosticArray, Empty, Float64MultiArray, Header, InceptorDeflection,
+    PaoMargin, Time,
 };
+use super::named_messages::PaoMarginAxes;
+use super::node_services::Services;
 use super::pao_dither::Dither;
 use super::pao_live::{self, ModelMargins, Monitor, OnlineMargins, PaoState};
 use super::pao_monitor::Levels;
 use super::pao_tap::tap;
-use super::params::{self, Mode, NodeParams};
+use super::params::{self, Mode, NodeParams, Reliability};
+use super::peer_check::{Direction, LocalEndpoint};
 use super::ros_args::{self, resolve_topic, RosArgs};
-use super::step::{CoreConfig, PilotCore, ACCEL_CHANNELS, INCEPTOR_OUTPUTS};
+use super::ros_log;
+use super::runtime_params::{self, SharedLevels, SharedLimits};
+use super::sim_clock::{self, StampClock, CLOCK_TOPIC};
+use super::step::{CoreConfig, PilotCore, Timeline, ACCEL_CHANNELS, INCEPTOR_OUTPUTS};
 use super::step_loop::{configure_thread, EventFd, SharedStats, StepLoop};
-use super::{default_model, discretize_model, qos};
+use super::{crash_notice, default_model, discretize_model, qos, security};
 use crate::model_file::ModelFile;
 
-pub const DEFAULT_NAMESPACE: &str = "/biopilot";
+/// The root namespace, as a ROS node started without one: the relative default topics
+/// then resolve to `/cockpit/accel` and `/pilot/inceptors`, and `__ns` moves them.
+pub const DEFAULT_NAMESPACE: &str = "/";
 pub const DEFAULT_NODE_NAME: &str = "pilot";
 /// Ring capacities: at 1 kHz, 4 s of samples / records of slack.
 const RING_CAPACITY: usize = 4096;
@@ -61,6 +73,27 @@ pub struct Setup {
     pub pao_online: Option<OnlineMargins>,
     pub pao_topic: String,
     pub gearing_topic: String,
+    /// `reset_topic` after namespace and remaps.
+    pub reset_topic: String,
+    /// `diagnostics_period_s` and `pao.period_s` as durations (checked here: tokio's
+    /// interval panics on a zero or unrepresentable period).
+    pub diagnostics_period: Duration,
+    pub pao_period: Duration,
+    /// The permissive-security warning, if ROS security was asked for.
+    pub security_note: Option<String>,
+}
+
+/// The time line settings of the input hold from the parameters: the future bound, the
+/// re-arm count, and in lockstep the expected stamp step for counting gaps.
+pub fn timeline(max_jump_s: f64, rearm_samples: u32, mode: Mode, step_s: f64) -> Timeline {
+    Timeline {
+        max_jump_ns: (max_jump_s * 1e9).round() as i64,
+        rearm_samples,
+        expected_step_ns: match mode {
+            Mode::Lockstep => (step_s * 1e9).round() as i64,
+            Mode::Wall => 0,
+        },
+    }
 }
 
 /// Band the online PAO margin's dither covers, Hz (from half its lower edge; the
@@ -91,7 +124,13 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
         .node_name
         .clone()
         .unwrap_or_else(|| DEFAULT_NODE_NAME.into());
+    // Fail closed on ROS security before any work (node::security).
+    let security_note = security::check_environment("pilot_node", args.enclave.as_deref())?;
     let params = params::from_args(&args, &fq(&namespace, &node_name))?;
+    let diagnostics_period = params::duration(params.diagnostics_period_s, "diagnostics_period_s")
+        .map_err(|e| e.to_string())?;
+    let pao_period =
+        params::duration(params.pao_period_s, "pao.period_s").map_err(|e| e.to_string())?;
     let model = if params.model.is_empty() {
         default_model::load()
     } else {
@@ -123,7 +162,18 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
             input_decay_tau_s: params.input_decay_tau_s,
         },
     )
+    .and_then(|c| {
+        c.with_timeline(timeline(
+            params.max_jump_s,
+            params.rearm_samples,
+            params.mode,
+            step_s,
+        ))
+    })
     .map_err(|e| format!("parameter model ({}): {e}", model.name))?;
+    core.set_input_adapter(super::input_adapter::InputAdapter::new(
+        params.input_adapter,
+    ));
     let pao_model = if params.vehicle_model.is_empty() {
         None
     } else {
@@ -174,6 +224,10 @@ pub fn setup(argv: &[String]) -> Result<Setup, String> {
         input_topic: topic(&params.input_topic),
         output_topic: topic(&params.output_topic),
         diagnostics_topic: topic(&params.diagnostics_topic),
+        reset_topic: topic(&params.reset_topic),
+        diagnostics_period,
+        pao_period,
+        security_note,
         args,
         namespace,
         node_name,
@@ -206,6 +260,10 @@ pub fn describe(s: &Setup) -> Vec<String> {
         ACCEL_CHANNELS.join(" "),
         inputs.join(" ")
     ));
+    lines.push(input_qos_line(
+        s.params.input_reliability,
+        s.params.input_depth,
+    ));
     let bound = s.core.output_bound();
     for (name, b) in INCEPTOR_OUTPUTS.iter().zip(bound) {
         if !b {
@@ -213,6 +271,9 @@ pub fn describe(s: &Setup) -> Vec<String> {
                 "  output {name}: not a model output, published as 0"
             ));
         }
+    }
+    if !s.params.input_adapter.is_identity() {
+        lines.push(format!("  {}", s.params.input_adapter.describe()));
     }
     let st = s.core.stepper();
     lines.push(match st.modal_refusal() {
@@ -226,6 +287,19 @@ pub fn describe(s: &Setup) -> Vec<String> {
         "  publishing {} and {} ({} s)",
         s.output_topic, s.diagnostics_topic, s.params.diagnostics_period_s
     ));
+    lines.push(format!(
+        "  input time line: future beyond {} s, re-arm after {} consistent samples; reset \
+         requests (std_msgs/msg/Empty) on {}",
+        s.params.max_jump_s, s.params.rearm_samples, s.reset_topic
+    ));
+    lines.extend(lockstep_reliability_warning(
+        s.params.mode,
+        s.params.input_reliability,
+        "pilot_node",
+    ));
+    if let Some(w) = &s.security_note {
+        lines.push(format!("  {w}"));
+    }
     if s.pao_model.is_some() || s.pao_online.is_some() {
         let mut what = Vec::new();
         if s.pao_model.is_some() {
@@ -254,10 +328,60 @@ pub fn describe(s: &Setup) -> Vec<String> {
             what.join("; ")
         ));
     }
-    for note in &s.args.ignored {
+    lines.extend(media_lines(&s.params.media));
+    for note in s
+        .args
+        .ignored
+        .iter()
+        .filter(|n| !n.starts_with("--log-level"))
+    {
         lines.push(format!("  ignored ROS argument: {note}"));
     }
     lines
+}
+
+/// The start-up report's lines on recording and live view (both nodes).
+pub fn media_lines(m: &MediaConfig) -> Vec<String> {
+    let mut lines = Vec::new();
+    if !m.record.is_empty() {
+        lines.push(format!(
+            "  recording to {} (MCAP, rosbag2 layout)",
+            m.record
+        ));
+    }
+    if m.foxglove_port != 0 {
+        lines.push(format!(
+            "  Foxglove live view on ws://{}:{}",
+            m.foxglove_host, m.foxglove_port
+        ));
+    }
+    lines
+}
+
+/// The input QoS in the start-up report: a reliable reader does not match a best-effort
+/// (sensor-data) publisher, the first thing to check when no sample arrives.
+pub fn input_qos_line(r: Reliability, depth: usize) -> String {
+    match r {
+        Reliability::Reliable => format!(
+            "  input QoS: reliable, keep last {depth} (a best-effort publisher does not match: \
+             publish reliably or set qos.input.reliability:=best_effort)"
+        ),
+        Reliability::BestEffort => format!("  input QoS: best effort, keep last {depth}"),
+    }
+}
+
+/// The start-up warning of a best-effort lockstep input (issue 17: losses are counted as
+/// `input_gaps`, but a lost sample is a model step that never happens).
+pub fn lockstep_reliability_warning(mode: Mode, input: Reliability, who: &str) -> Vec<String> {
+    if mode == Mode::Lockstep && input == Reliability::BestEffort {
+        vec![format!(
+            "  WARNING: {who} in lockstep with a best-effort input: DDS may drop samples \
+             (each is counted in input_gaps and warned about, but never stepped); use \
+             qos.input.reliability:=reliable (the lockstep default)"
+        )]
+    } else {
+        Vec::new()
+    }
 }
 
 fn param_values(p: &NodeParams, model_name: &str) -> Vec<(&'static str, ParameterValue)> {
@@ -272,6 +396,7 @@ fn param_values(p: &NodeParams, model_name: &str) -> Vec<(&'static str, Paramete
         )
     };
     let _ = model_name;
+    let rel_in = rel(p.input_reliability);
     vec![
         ("model", V::String(p.model.clone())),
         (
@@ -290,12 +415,16 @@ fn param_values(p: &NodeParams, model_name: &str) -> Vec<(&'static str, Paramete
         ("input_topic", V::String(p.input_topic.clone())),
         ("output_topic", V::String(p.output_topic.clone())),
         ("diagnostics_topic", V::String(p.diagnostics_topic.clone())),
-        ("qos.input.reliability", rel(p.input_reliability)),
+        ("qos.input.reliability", rel_in),
         ("qos.input.depth", V::Integer(p.input_depth as i64)),
         ("qos.output.reliability", rel(p.output_reliability)),
         ("qos.output.depth", V::Integer(p.output_depth as i64)),
         ("diagnostics_period_s", V::Double(p.diagnostics_period_s)),
         ("use_sim_time", V::Boolean(p.use_sim_time)),
+        ("input.max_jump_s", V::Double(p.max_jump_s)),
+        ("input.rearm_samples", V::Integer(p.rearm_samples as i64)),
+        ("reset_topic", V::String(p.reset_topic.clone())),
+        ("dds.crash_notice", V::Boolean(p.crash_notice)),
         ("vehicle_model", V::String(p.vehicle_model.clone())),
         ("pao.gearing", V::Double(p.pao_gearing)),
         ("pao.period_s", V::Double(p.pao_period_s)),
@@ -316,44 +445,31 @@ fn param_values(p: &NodeParams, model_name: &str) -> Vec<(&'static str, Paramete
         ("rt_priority", V::Integer(p.rt_priority as i64)),
         ("step_cpu", V::Integer(p.step_cpu as i64)),
     ]
+    .into_iter()
+    .chain(super::media::declared(&p.media))
+    .collect()
 }
 
-/// Runs the node until SIGINT/SIGTERM. Returns the process exit code.
-pub fn run(argv: &[String]) -> i32 {
-    let s = match setup(argv) {
-        Ok(s) => s,
-        Err(e) => {
-            if argv.iter().any(|a| a == "-h" || a == "--help") {
-                {
-                    use std::io::Write as _;
-                    let _ = writeln!(std::io::stdout(), "{USAGE}");
-                }
-                return 0;
+/// Closes the recording (summary, index) and the live view; says how it went.
+pub fn finish_media(media: &Media, who: &str) {
+    let dropped = media.counts().dropped;
+    match media.finish() {
+        Some(Ok(summary)) => note!(
+            "{who}: {summary}{}",
+            if dropped > 0 {
+                format!(" ({dropped} messages dropped: the media thread fell behind)")
+            } else {
+                String::new()
             }
-            note!("pilot_node: {e}");
-            return 2;
-        }
-    };
-    if s.args.help {
-        {
-            use std::io::Write as _;
-            let _ = writeln!(std::io::stdout(), "{USAGE}");
-        }
-        return 0;
-    }
-    for line in describe(&s) {
-        note!("{line}");
-    }
-    match run_node(s) {
-        Ok(()) => 0,
-        Err(e) => {
-            note!("pilot_node: {e}");
-            1
-        }
+        ),
+        Some(Err(e)) => note!("{who}: recording failed: {e}"),
+        None => {}
     }
 }
 
-fn run_node(s: Setup) -> Result<(), String> {
+/// Runs the node until a stop signal (SIGINT, SIGTERM, SIGHUP, SIGQUIT); returns the
+/// process exit code (`dds_setup::node_main`).
+pub fn run(argv: &[String]) -> i32 {
     // One current-thread runtime: the I/O driver, the input and the output
     // task all run on this thread, so the step thread's eventfd wakes the
     // publisher directly. (A multi-thread runtime's worker would see the
@@ -361,20 +477,59 @@ fn run_node(s: Setup) -> Result<(), String> {
     // per sample, measured in BENCHMARKS.md.)
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
-        .build()
-        .map_err(|e| format!("cannot start the I/O runtime: {e}"))?;
-    rt.block_on(run_async(s))
+        .build();
+    node_main(
+        NodeIdentity {
+            name: "pilot_node",
+            usage: USAGE,
+            startup: "start-up",
+        },
+        argv,
+        rt,
+        setup_with_logging,
+        describe,
+        run_async,
+    )
 }
 
-async fn run_async(s: Setup) -> Result<(), String> {
+/// [`setup`], then the process logger (`--log-level`, `/rosout`) for the node it set up.
+fn setup_with_logging(argv: &[String]) -> Result<Setup, String> {
+    let levels = ros_log::parse_levels(argv)?;
+    let s = setup(argv)?;
+    ros_log::init(levels, &s.fq_name());
+    Ok(s)
+}
+
+async fn run_async(s: Setup, mut signals: StopSignals) -> Result<(), String> {
     let p = s.params.clone();
     let fq_name = s.fq_name();
-    let declared = param_values(&p, &s.model.name);
-    let mut node = start_node("pilot_node", &s.namespace, &s.node_name, declared)?;
+    let mut declared = param_values(&p, &s.model.name);
+    declared.extend(super::input_adapter::declared(&p.input_adapter));
+    let (mut node, context, notes) = start_node(
+        "pilot_node",
+        &s.namespace,
+        &s.node_name,
+        declared.clone(),
+        p.crash_notice,
+    )?;
+    for n in notes {
+        note!("pilot_node: {n}");
+    }
     let in_qos = qos::profile(p.input_reliability, p.input_depth);
     let out_qos = qos::profile(p.output_reliability, p.output_depth);
-    let sub = subscription::<AccelStamped>(&mut node, &s.input_topic, in_qos, "input")?;
-    let inceptors = publisher::<InceptorDeflection>(&mut node, &s.output_topic, out_qos, "output")?;
+    // Recording and live view (issue 19): one tap per topic, fed by the I/O tasks.
+    let media = Media::start(&MediaConfig {
+        node: fq_name.clone(),
+        ..p.media.clone()
+    })?;
+    let media_in = Tap::new::<AccelStamped>(&media, &s.input_topic, &in_qos)?;
+    let media_out = Tap::new::<InceptorDeflection>(&media, &s.output_topic, &out_qos)?;
+    let media_diag =
+        Tap::new::<DiagnosticArray>(&media, &s.diagnostics_topic, &qos::diagnostics())?;
+    let sub = subscription::<AccelStamped>(&mut node, &s.input_topic, in_qos.clone(), "input")?;
+    let reset_sub = subscription::<Empty>(&mut node, &s.reset_topic, qos::diagnostics(), "reset")?;
+    let inceptors =
+        publisher::<InceptorDeflection>(&mut node, &s.output_topic, out_qos.clone(), "output")?;
     let diagnostics = publisher::<DiagnosticArray>(
         &mut node,
         &s.diagnostics_topic,
@@ -393,6 +548,26 @@ async fn run_async(s: Setup) -> Result<(), String> {
     } else {
         None
     };
+    // The named-field twin of the margins (plots without array indices), beside pao_topic.
+    let pao_axes_topic = format!("{}_axes", s.pao_topic);
+    let pao_axes_publisher = if pao_on {
+        Some(publisher::<PaoMarginAxes>(
+            &mut node,
+            &pao_axes_topic,
+            qos::diagnostics(),
+            "PAO margin (named axes)",
+        )?)
+    } else {
+        None
+    };
+    let (media_pao, media_pao_axes) = if pao_on {
+        (
+            Tap::new::<PaoMargin>(&media, &s.pao_topic, &qos::diagnostics())?,
+            Tap::new::<PaoMarginAxes>(&media, &pao_axes_topic, &qos::diagnostics())?,
+        )
+    } else {
+        (Tap::off(), Tap::off())
+    };
     let gearing_sub = if s.gearing_topic.is_empty() {
         None
     } else {
@@ -402,6 +577,23 @@ async fn run_async(s: Setup) -> Result<(), String> {
             qos::diagnostics(),
             "gearing",
         )?)
+    };
+    let media_gearing = if s.gearing_topic.is_empty() {
+        Tap::off()
+    } else {
+        Tap::new::<Float64MultiArray>(&media, &s.gearing_topic, &qos::diagnostics())?
+    };
+    // use_sim_time: ROS time from /clock (rosgraph_msgs/Clock; node::sim_clock says why
+    // not ros2-client's own), read by the wall step at each wake-up.
+    let clock = StampClock::new(p.use_sim_time);
+    let clock_sub = match clock.sim() {
+        Some(_) => Some(subscription::<Clock>(
+            &mut node,
+            CLOCK_TOPIC,
+            qos::profile(params::Reliability::BestEffort, 1),
+            "clock",
+        )?),
+        None => None,
     };
     let spinner = node.spinner().map_err(|e| dds_err("the spinner", e))?;
     tokio::spawn(spinner.spin());
@@ -413,6 +605,7 @@ async fn run_async(s: Setup) -> Result<(), String> {
     let wake = EventFd::new().map_err(|e| format!("eventfd: {e}"))?;
     let stop = Arc::new(AtomicBool::new(false));
     let outputs_bound = s.core.output_bound();
+    let limits = Arc::new(SharedLimits::new(p.output_limits));
     let mut step_loop = StepLoop::new(
         s.core,
         in_cons,
@@ -420,6 +613,7 @@ async fn run_async(s: Setup) -> Result<(), String> {
         stats.clone(),
         wake.try_clone().map_err(|e| format!("eventfd: {e}"))?,
     );
+    step_loop.limits = Some(limits.clone());
     // The PAO monitor thread (off the step; the step only pushes into the tap).
     let pao_state = Arc::new(PaoState::default());
     let online_on = s.pao_online.is_some();
@@ -457,12 +651,59 @@ async fn run_async(s: Setup) -> Result<(), String> {
         None
     };
     let monitor_wake = monitor_thread.as_ref().map(|t| t.thread().clone());
-    let levels = Levels {
+    let levels = Arc::new(SharedLevels::new(Levels {
         warn: p.pao_warn,
         error: p.pao_error,
-    };
+    }));
+    // Parameter services (both DDS mappings), peer check, /rosout (issue 19).
+    let table = runtime_params::pilot_table(
+        declared,
+        runtime_params::Runtime {
+            limits: limits.clone(),
+            levels: levels.clone(),
+            pao: pao_on.then(|| (pao_state.clone(), monitor_wake.clone())),
+            gearing_topic: s.gearing_topic.clone(),
+        },
+    );
+    let mut locals = vec![
+        LocalEndpoint::new::<AccelStamped>(&s.input_topic, Direction::Subscription, &in_qos),
+        LocalEndpoint::new::<InceptorDeflection>(&s.output_topic, Direction::Publication, &out_qos),
+        LocalEndpoint::new::<DiagnosticArray>(
+            &s.diagnostics_topic,
+            Direction::Publication,
+            &qos::diagnostics(),
+        ),
+    ];
+    if pao_on {
+        locals.push(LocalEndpoint::new::<PaoMargin>(
+            &s.pao_topic,
+            Direction::Publication,
+            &qos::diagnostics(),
+        ));
+        locals.push(LocalEndpoint::new::<PaoMarginAxes>(
+            &pao_axes_topic,
+            Direction::Publication,
+            &qos::diagnostics(),
+        ));
+    }
+    if !s.gearing_topic.is_empty() {
+        locals.push(LocalEndpoint::new::<Float64MultiArray>(
+            &s.gearing_topic,
+            Direction::Subscription,
+            &qos::diagnostics(),
+        ));
+    }
+    let services = Services::create(
+        &mut node,
+        &context,
+        &fq_name,
+        &media,
+        Arc::new(table),
+        locals,
+    )?;
     let period_ns = (p.step_s() * 1e9).round() as u64;
     let (mode, rt_prio, cpu) = (p.mode, p.rt_priority, p.step_cpu);
+    let step_clock = clock.clone();
     // Wall: the dedicated step thread with absolute deadlines. Lockstep: no
     // deadline to protect, so the step runs inline on the I/O task
     // (lockstep_io; docs/pilot_node.md "Threads").
@@ -475,7 +716,7 @@ async fn run_async(s: Setup) -> Result<(), String> {
                     for note in configure_thread(rt_prio, cpu) {
                         note!("pilot_node: {note}");
                     }
-                    step_loop.run_wall(period_ns, stop_step)
+                    step_loop.run_wall(period_ns, stop_step, step_clock)
                 })
                 .map_err(|e| format!("cannot start the step thread: {e}"))?;
             (Some(handle), None)
@@ -504,16 +745,28 @@ async fn run_async(s: Setup) -> Result<(), String> {
         wake,
         stats: stats.clone(),
         diag,
-        period: Duration::from_secs_f64(p.diagnostics_period_s),
+        period: s.diagnostics_period,
         frame_id: s.model.name.clone(),
-        sim_stamps: p.use_sim_time && p.mode == Mode::Wall,
-        pao_status: pao_on.then(|| (pao_state.clone(), fq_name.clone(), levels)),
+        clock: clock.clone(),
+        pao_status: pao_on.then(|| (pao_state.clone(), fq_name.clone(), levels.clone())),
+        media_in: media_in.clone(),
+        media_out,
+        media_diag,
     };
     let work = async {
         match lockstep_step {
-            Some(step) => lockstep_task(&sub, in_prod, step, output, stop_rx.clone()).await,
+            Some(step) => {
+                lockstep_task(&sub, &reset_sub, in_prod, step, output, stop_rx.clone()).await
+            }
             None => {
-                let input = input_task(&sub, in_prod, stats.clone(), stop_rx.clone());
+                let input = input_task(
+                    &sub,
+                    &reset_sub,
+                    in_prod,
+                    stats.clone(),
+                    media_in,
+                    stop_rx.clone(),
+                );
                 let (_, r) = tokio::join!(input, output.run(stop_rx.clone()));
                 r
             }
@@ -524,7 +777,7 @@ async fn run_async(s: Setup) -> Result<(), String> {
         let Some(publisher) = &pao_publisher else {
             return;
         };
-        let mut tick = tokio::time::interval(Duration::from_secs_f64(p.pao_period_s));
+        let mut tick = tokio::time::interval(s.pao_period);
         loop {
             tokio::select! {
                 _ = tick.tick() => {
@@ -534,14 +787,21 @@ async fn run_async(s: Setup) -> Result<(), String> {
                     let stamp = if p.mode == Mode::Lockstep && online_on {
                         Time::from_nanos(pao_state.newest_stamp_ns.load(Relaxed))
                     } else {
-                        Time::from_nanos(node.time_now().to_nanos())
+                        Time::from_nanos(clock.now_ns())
                     };
                     let header = Header {
                         stamp,
                         frame_id: s.model.name.clone(),
                     };
-                    let msg = super::pao_monitor::message(header, &pao_state.snapshot(), &levels);
+                    let lv = levels.get();
+                    let msg = super::pao_monitor::message(header, &pao_state.snapshot(), &lv);
+                    let axes = PaoMarginAxes::from_margin(&msg, &lv);
+                    media_pao.log(&msg);
+                    media_pao_axes.log(&axes);
                     let _ = publisher.async_publish(msg).await;
+                    if let Some(p) = &pao_axes_publisher {
+                        let _ = p.async_publish(axes).await;
+                    }
                 }
                 _ = pao_stop.changed() => return,
             }
@@ -557,6 +817,7 @@ async fn run_async(s: Setup) -> Result<(), String> {
             tokio::select! {
                 item = stream.next() => match item {
                     Some(Ok((msg, _))) => {
+                        media_gearing.log(&msg);
                         if let Err(e) = pao_state.offer_gearing(&msg) {
                             // Every rejection is counted (gearing_rejected); the first three
                             // are also logged, so a bad source is heard without flooding.
@@ -576,12 +837,26 @@ async fn run_async(s: Setup) -> Result<(), String> {
             }
         }
     };
+    let clock_stop = stop_rx.clone();
+    let clock_task = async {
+        if let (Some(sub), Some(c)) = (&clock_sub, clock.sim()) {
+            sim_clock::clock_task(sub, c.clone(), clock_stop).await;
+        }
+    };
     note!("pilot_node: running (Ctrl-C to stop)");
-    let ((diag, snap), _, _, why) = tokio::join!(work, pao_task, gearing_task, async {
-        let why = shutdown_signal().await;
-        let _ = stop_tx.send(true);
-        why
-    });
+    let services_task = services.run(stop_rx.clone());
+    let ((diag, snap), _, _, _, _, why) = tokio::join!(
+        work,
+        pao_task,
+        gearing_task,
+        clock_task,
+        services_task,
+        async {
+            let why = signals.recv().await;
+            let _ = stop_tx.send(true);
+            why
+        }
+    );
     stop.store(true, Relaxed);
     if let Some(t) = step_thread {
         t.thread().unpark();
@@ -592,6 +867,11 @@ async fn run_async(s: Setup) -> Result<(), String> {
         let _ = t.join();
     }
     note!("pilot_node: {why}, stopped. {}", diag.summary(&snap));
+    finish_media(&media, "pilot_node");
+    ros_log::shutting_down();
     node.stop_spinner();
+    drop(node);
+    // RustDDS announced the shutdown itself: the guardian leaves without a notice.
+    crash_notice::disarm();
     Ok(())
 }
