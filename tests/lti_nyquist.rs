@@ -123,7 +123,7 @@ fn random_loop(g: &mut Lcg, n: usize, r: usize, unstable: bool) -> StateSpace {
 
 #[test]
 fn random_loops_count_like_the_eigenvalues() {
-    let mut g = Lcg(0x5eed_15);
+    let mut g = Lcg(0x005e_ed15);
     let mut cases = 0;
     for trial in 0..24 {
         let r = 1 + trial % 2;

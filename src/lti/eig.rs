@@ -270,12 +270,23 @@ mod tests {
         for (got, want) in ev.iter().zip([-3.0, -2.0, -1.0]) {
             assert!((got - want).abs() <= 1e-12, "{ev:?}");
         }
+        // Eigenvectors: the backward error is small in the balanced coordinates, where the
+        // solver works (|B v_b - lam v_b| <= tol |B| |v_b|, v_b = D^-1 v). Componentwise in the
+        // original coordinates it cannot be: the exact vector for -3 is e3, and a round-off
+        // of 4e-17 in its first entry comes back 1e10 times larger in the second through the
+        // 1e10 coupling, as any backward-stable solver leaves it.
+        let b_norm = (0..3)
+            .map(|i| (0..3).map(|j| b[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
         let (vals, v) = eigen(&a).unwrap();
         for (j, lam) in vals.iter().enumerate() {
+            let vb_norm = (0..3)
+                .map(|k| (v[(k, j)] / d[k]).norm())
+                .fold(0.0, f64::max);
             for i in 0..3 {
                 let av: c64 = (0..3).map(|k| v[(k, j)] * a[(i, k)]).sum();
-                let scale: f64 = (0..3).map(|k| (v[(k, j)] * a[(i, k)]).norm()).sum::<f64>();
-                assert!((av - v[(i, j)] * lam).norm() <= 1e-12 * scale.max(1e-300));
+                let r = ((av - v[(i, j)] * lam) / d[i]).norm();
+                assert!(r <= 1e-12 * b_norm * vb_norm, "mode {j} row {i}: {r:e}");
             }
         }
     }

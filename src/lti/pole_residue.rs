@@ -130,7 +130,8 @@ impl PoleResidue {
                 .zip(&b)
                 .map(|(x, y)| (x - y).norm())
                 .fold(0.0, f64::max);
-            if !(err <= MAX_CHECK_ERROR * scale.max(f64::MIN_POSITIVE)) && scale > 0.0 {
+            let within = err <= MAX_CHECK_ERROR * scale.max(f64::MIN_POSITIVE); // false for NaN
+            if !within && scale > 0.0 {
                 return Err(LtiError::Numerical(format!(
                     "pole-residue form differs from the exact response by {:.1e} (relative) \
                      at {f} Hz (basis condition {cond:.1e})",

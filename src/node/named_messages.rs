@@ -140,6 +140,7 @@ mod tests {
             phase_margin_deg: vec![30.0, 10.0, f64::NAN],
             confidence: vec![1.0, 0.8, 1.0],
             level: DiagnosticStatus::WARN,
+            ..Default::default()
         };
         let n = PaoMarginAxes::from_margin(&m, &Levels::default());
         assert!(n.collective_model.valid && n.collective_model.gain_margin == 2.5);
