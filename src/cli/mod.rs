@@ -13,13 +13,16 @@ mod discretize;
 pub mod freq_spec;
 mod frf;
 mod margin;
+mod margin_population;
 mod model_info;
 mod output;
 mod pilot_select;
 mod puma;
 mod puma_simulate;
 mod reduce;
+mod replay;
 mod sim;
+mod sim_mcap;
 mod subject;
 mod sweep;
 mod torso;
@@ -70,8 +73,11 @@ pub enum Command {
     Sim(sim::SimArgs),
     /// Collective bounce: critical gearing, root locus, time confirmation
     Bounce(bounce::BounceArgs),
-    /// PAO margins of the pilot-vehicle loop per axis (and MIMO cyclic)
+    /// PAO verdict and margins of the pilot-vehicle loop (every crossing 0 Hz..Nyquist, per axis, cyclic pair, all axes; --sample: over a population)
     Margin(margin::MarginArgs),
+    /// Publish a recorded /cockpit/accel stream (MCAP) into a lockstep pilot_node and
+    /// compare its answers with the recorded ones, bit for bit
+    Replay(replay::ReplayArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -117,5 +123,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sim(args) => sim::run(&args),
         Command::Bounce(args) => bounce::run(&args),
         Command::Margin(args) => margin::run(&args),
+        Command::Replay(args) => replay::run(&args),
     }
 }

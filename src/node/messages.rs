@@ -32,6 +32,12 @@ impl Time {
     }
 }
 
+/// `rosgraph_msgs/msg/Clock`: ROS time on `/clock` (`use_sim_time`, `node::sim_clock`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Clock {
+    pub clock: Time,
+}
+
 /// `std_msgs/msg/Header`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Header {
@@ -80,17 +86,36 @@ pub struct InceptorDeflection {
     pub step: u64,
 }
 
-/// `biopilot_msgs/msg/PaoMargin`: live PAO margins, one entry per (axis, method).
+/// `biopilot_msgs/msg/PaoMargin`: the verdict at the current gearing, the unstable modes,
+/// and the live PAO margins, one entry per (axis, method).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PaoMargin {
     pub header: Header,
+    pub verdict: u8,
+    pub level: u8,
+    pub unstable_freq_hz: Vec<f64>,
+    pub unstable_growth_rate: Vec<f64>,
+    pub unstable_axis: Vec<String>,
+    pub unstable_pao: Vec<bool>,
     pub axis: Vec<String>,
     pub method: Vec<String>,
     pub gain_margin: Vec<f64>,
     pub critical_freq_hz: Vec<f64>,
     pub phase_margin_deg: Vec<f64>,
     pub confidence: Vec<f64>,
-    pub level: u8,
+    pub band_min_hz: Vec<f64>,
+    pub band_max_hz: Vec<f64>,
+    pub critical_outside_band: Vec<bool>,
+}
+
+impl PaoMargin {
+    pub const VERDICT_UNKNOWN: u8 = 0;
+    pub const VERDICT_STABLE: u8 = 1;
+    pub const VERDICT_UNSTABLE_VEHICLE: u8 = 2;
+    pub const VERDICT_UNSTABLE_PAO: u8 = 3;
+    pub const LEVEL_OK: u8 = 0;
+    pub const LEVEL_WARN: u8 = 1;
+    pub const LEVEL_ERROR: u8 = 2;
 }
 
 /// `diagnostic_msgs/msg/KeyValue`.
@@ -147,8 +172,32 @@ pub struct Float64MultiArray {
     pub data: Vec<f64>,
 }
 
+/// `std_msgs/msg/Empty`: the reset request (`reset_topic`). rmw gives an empty message one
+/// `uint8` member, `structure_needs_at_least_one_member`, since IDL structs cannot be empty.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Empty {
+    pub structure_needs_at_least_one_member: u8,
+}
+
 /// The label of the gearing array's one dimension: its four entries in order.
 pub const GEARING_LABEL: &str = "collective,cyclic_longitudinal,cyclic_lateral,pedals";
+
+/// Decodes a serialized DDS payload (2-byte representation identifier, 2 option bytes,
+/// then CDR) into `M` exactly as the nodes' subscriptions do (ros2-client's
+/// `SimpleDataReaderCdr` through RustDDS's CDR adapter). For the fuzz targets and their
+/// proptest twin (`fuzz/`, `tests/fuzz_entry_points.rs`): a malformed payload is an error,
+/// never a panic or an unbounded allocation.
+pub fn decode_payload<M: serde::de::DeserializeOwned>(payload: &[u8]) -> Result<M, String> {
+    use rustdds::serialization::deserialize_from_cdr_with_rep_id;
+    use rustdds::RepresentationIdentifier;
+    if payload.len() < 4 {
+        return Err(format!("payload of {} bytes has no header", payload.len()));
+    }
+    let rep = RepresentationIdentifier::from_bytes(&payload[..2]).map_err(|e| e.to_string())?;
+    deserialize_from_cdr_with_rep_id::<M>(&payload[4..], rep)
+        .map(|(m, _)| m)
+        .map_err(|e| format!("{e:?}"))
+}
 
 /// A message type's ROS package and name.
 pub trait RosType {
@@ -175,6 +224,7 @@ macro_rules! ros_type {
 }
 
 ros_type!(Time, "builtin_interfaces", "Time");
+ros_type!(Clock, "rosgraph_msgs", "Clock");
 ros_type!(Header, "std_msgs", "Header");
 ros_type!(Vector3, "geometry_msgs", "Vector3");
 ros_type!(Accel, "geometry_msgs", "Accel");
@@ -184,6 +234,7 @@ ros_type!(PaoMargin, "biopilot_msgs", "PaoMargin");
 ros_type!(MultiArrayDimension, "std_msgs", "MultiArrayDimension");
 ros_type!(MultiArrayLayout, "std_msgs", "MultiArrayLayout");
 ros_type!(Float64MultiArray, "std_msgs", "Float64MultiArray");
+ros_type!(Empty, "std_msgs", "Empty");
 ros_type!(KeyValue, "diagnostic_msgs", "KeyValue");
 ros_type!(DiagnosticStatus, "diagnostic_msgs", "DiagnosticStatus");
 ros_type!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray");
