@@ -66,10 +66,14 @@ def check(cond, what, failures):
 
 
 def critical_collective():
+    """(lowest critical gearing, its Hz), (bounce crossing's gearing, its Hz) of the
+    collective ray, from `biopilot margin --json` (every crossing, 0 Hz..Nyquist)."""
     out = subprocess.run([BIOPILOT, "margin", "--pilot", PILOT, "--json"], check=True,
                          capture_output=True, text=True).stdout
-    ax = next(a for a in json.loads(out)["axes"] if a["axis"] == "collective")
-    return ax["critical_gearing"], ax["critical_freq_hz"]
+    ray = next(r for r in json.loads(out)["analysis"]["rays"] if r["ray"] == "collective")
+    bounce = min((c for c in ray["crossings"] if 2.0 <= c["freq_hz"] <= 8.0 and c["change"] > 0),
+                 key=lambda c: c["gearing"])
+    return (ray["critical_gearing"], ray["critical_freq_hz"]), (bounce["gearing"], bounce["freq_hz"])
 
 
 def run_dds(accel_reader, inc_reader, g_coll, n, puma_extra=None, side=None):
@@ -195,14 +199,16 @@ def ramp_run(dp, accel_reader, inc_reader, failures):
 
 def main():
     failures = []
-    g_star, f_star = critical_collective()
-    print(f"biopilot margin: critical collective gearing {g_star:.4f} at {f_star:.3f} Hz")
+    (g_crit, f_crit), (g_star, f_star) = critical_collective()
+    print(f"biopilot margin: critical collective gearing {g_crit:.4f} at {f_crit:.3f} Hz, "
+          f"bounce crossing {g_star:.4f} at {f_star:.3f} Hz")
+    check(0.3 < g_crit, f"0.3 is below the critical gearing {g_crit:.4f}", failures)
     dp = DomainParticipant(0)
     accel_reader = DataReader(dp, Topic(dp, "rt/cockpit/accel", m.AccelStamped), qos=_qos(True, 20000))
     inc_reader = DataReader(dp, Topic(dp, "rt/pilot/inceptors", m.InceptorDeflection), qos=_qos(True, 20000))
-    # Since issue 14 the collective loop has two crossings: the 0.28 Hz yaw-collective mode,
-    # unstable from a gearing of ~0.7, which `margin` (1-20 Hz) does not report, and the
-    # bounce at G* (heave, accel_z). "Below critical" is below both: 0.3 (as in
+    # Since issue 14 the collective loop has two crossings: the 0.29 Hz yaw-collective mode,
+    # unstable from a gearing of ~0.7 (`margin`'s critical gearing), and the bounce at G*
+    # (heave, accel_z). "Below critical" is below both: 0.3 (as in
     # tests/closed_loop_agreement.rs); "above" is 1.1 G*, where the bounce grows without
     # reaching the collective's travel limit in 5 s (docs/puma.md).
     below = compare("below critical", 0.3, 3000, accel_reader, inc_reader, failures)
