@@ -34,8 +34,10 @@ fn defaults_run_the_embedded_model_in_wall_mode() {
     let s = setup(&[]).unwrap();
     assert_eq!(s.model.name, "pilot-full-PT-50");
     assert_eq!(s.params.mode, Mode::Wall);
-    assert_eq!(s.fq_name(), "/biopilot/pilot");
+    assert_eq!(s.fq_name(), "/pilot");
     assert_eq!(s.input_topic, "/cockpit/accel");
+    assert_eq!(s.output_topic, "/pilot/inceptors");
+    assert_eq!(s.diagnostics_topic, "/diagnostics");
     let lines = describe(&s).join("\n");
     // The full-pilot default drives all three inceptors.
     assert!(!lines.contains("not a model output"), "{lines}");
@@ -84,12 +86,61 @@ fn user_model_is_discretized_and_exported() {
 #[test]
 fn remaps_and_names_reach_the_topics() {
     let s = setup(&argv(
-        "--ros-args -r __ns:=/sim -r __node:=left -r /cockpit/accel:=seat_accel -p output_topic:=~/out",
+        "--ros-args -r __ns:=/sim -r __node:=left -r cockpit/accel:=seat_accel -p output_topic:=~/out",
     ))
     .unwrap();
     assert_eq!(s.fq_name(), "/sim/left");
     assert_eq!(s.input_topic, "/sim/seat_accel");
     assert_eq!(s.output_topic, "/sim/left/out");
+    // An absolute rule matches only the absolute name, as in rcl.
+    let s = setup(&argv("--ros-args -r __ns:=/sim -r /cockpit/accel:=/x")).unwrap();
+    assert_eq!(s.input_topic, "/sim/cockpit/accel");
+}
+
+#[test]
+fn the_default_topics_move_with_the_namespace_but_diagnostics_do_not() {
+    // Issue 18: a pilot and a co-pilot side by side need only a namespace each.
+    for (ns, node) in [("/left", "pilot"), ("/sim/copilot", "pilot")] {
+        let s = setup(&argv(&format!("--ros-args -r __ns:={ns}"))).unwrap();
+        assert_eq!(s.fq_name(), format!("{ns}/{node}"));
+        assert_eq!(s.input_topic, format!("{ns}/cockpit/accel"));
+        assert_eq!(s.output_topic, format!("{ns}/pilot/inceptors"));
+        assert_eq!(s.pao_topic, format!("{ns}/pilot/pao_margin"));
+        assert_eq!(s.diagnostics_topic, "/diagnostics");
+    }
+    // Absolute names given as parameters stay where they are.
+    let s = setup(&argv(
+        "--ros-args -r __ns:=/left -p input_topic:=/cockpit/accel",
+    ))
+    .unwrap();
+    assert_eq!(s.input_topic, "/cockpit/accel");
+}
+
+#[test]
+fn bad_input_adapter_parameters_are_refused_by_name() {
+    for (arg, name) in [
+        ("input.frame:=ned", "input.frame"),
+        ("input.frame:=1", "input.frame"),
+        ("input.linear.units:=furlongs", "input.linear.units"),
+        ("input.angular.units:=imperial", "input.angular.units"),
+        ("input.linear.kind:=kinematic", "input.linear.kind"),
+        ("input.trim.method:=guess", "input.trim.method"),
+        ("input.trim.washout_hz:=100.0", "input.trim.washout_hz"),
+        ("input.trim.capture_s:=-1.0", "input.trim.capture_s"),
+    ] {
+        let e = setup(&argv(&format!("--ros-args -p {arg}"))).unwrap_err();
+        assert!(e.starts_with(&format!("parameter {name}: ")), "{arg}: {e}");
+    }
+    // JSBSim's convention is accepted and reported at start-up.
+    let s = setup(&argv(
+        "--ros-args -p input.frame:=frd -p input.linear.units:=imperial -p input.linear.kind:=total",
+    ))
+    .unwrap();
+    let lines = describe(&s).join("\n");
+    assert!(
+        lines.contains("axes frd") && lines.contains("ft/s^2") && lines.contains("first sample"),
+        "{lines}"
+    );
 }
 
 #[test]
@@ -113,7 +164,9 @@ fn params_file_applies_before_overrides() {
 
 #[test]
 fn vehicle_model_gives_the_model_based_pao_margin() {
-    use biopilot::closed_loop::{axis_margin, default_pilot, default_vehicle};
+    use biopilot::closed_loop::{
+        analyze, default_pilot, default_vehicle, AnalysisOptions, LoopModel,
+    };
     let s = setup(&[]).unwrap();
     assert!(s.pao_model.is_none(), "no vehicle model: no PAO margin");
     assert!(s.pao_online.is_none(), "online margin off by default");
@@ -126,31 +179,28 @@ fn vehicle_model_gives_the_model_based_pao_margin() {
     )))
     .unwrap();
     assert_eq!(s.pao_topic, "/pilot/pao_margin");
-    let e = s.pao_model.unwrap().1;
-    // One entry per pilot output axis, plus the cyclic MIMO margin when the pilot drives
-    // both cyclic axes (the embedded full pilot drives all three).
-    let pilot = default_pilot();
-    let n_out = pilot.model.outputs().len();
-    let has_cyclic = ["cyclic_longitudinal", "cyclic_lateral"]
-        .iter()
-        .all(|c| pilot.model.output_index(c).is_ok());
-    assert_eq!(e.len(), n_out + usize::from(has_cyclic));
-    assert_eq!((e[0].axis.as_str(), e[0].method), ("collective", "model"));
-    if has_cyclic {
-        assert_eq!(e[n_out].axis, "cyclic");
+    let step_s = s.params.step_s();
+    let r = s.pao_model.unwrap().1;
+    // The library's analysis of the same loop at the same gearing and step: one entry per
+    // ray but "all" (each pilot axis, then both cyclics together), the same verdict.
+    let mut lm = LoopModel::new(&default_vehicle().unwrap().model, &default_pilot().model).unwrap();
+    let opts = AnalysisOptions {
+        step_s,
+        ..AnalysisOptions::default()
+    };
+    let lib = analyze(&mut lm, &[0.5; 4], &opts).unwrap();
+    let rays: Vec<_> = lib.rays.iter().filter(|r| r.ray != "all").collect();
+    assert_eq!(r.entries.len(), rays.len());
+    assert_eq!(r.verdict.verdict, lib.verdict.verdict);
+    for (e, l) in r.entries.iter().zip(&rays) {
+        assert_eq!((e.axis.as_str(), e.method), (l.ray.as_str(), "model"));
+        assert_eq!(e.gain_margin, l.gain_margin, "{}", e.axis);
+        assert_eq!(e.band_hz, (0.0, 0.5 / step_s));
     }
-    let lib = axis_margin(
-        &default_vehicle().unwrap().model,
-        &default_pilot().model,
-        &[0.5; 4],
-        "collective",
-        (1.0, 20.0),
-    )
-    .unwrap();
-    assert_eq!(e[0].gain_margin, lib.gain_margin);
+    assert_eq!(r.entries[0].axis, "collective");
     // Gain margin = critical gearing / current gearing.
-    let m = e[0].gain_margin.unwrap();
-    assert!((m * 0.5 - lib.critical_gearing.unwrap()).abs() < 1e-12);
+    let m = r.entries[0].gain_margin.unwrap();
+    assert!((m * 0.5 - rays[0].critical_gearing.unwrap()).abs() < 1e-12);
     let err = setup(&argv("--ros-args -p vehicle_model:=/no/such/puma.json")).unwrap_err();
     assert!(err.contains("parameter vehicle_model"), "{err}");
 }

@@ -9,6 +9,13 @@
 //! divides the revolution). Newton steps use a forward-difference Jacobian
 //! (step 2e-3 rad), refreshed when Broyden updates stall. Elastic modes are
 //! held undeformed in trim (their static deflection is neglected: assumption).
+//!
+//! The rotor turns at the nominal speed while the airframe is held; the torque
+//! balance is then solved in closed form: the engines deliver the revolution-mean
+//! aerodynamic torque of the main rotor plus the tail rotor's (through the gear
+//! ratio), the shaft carries the main rotor's, and the governor's speed select is
+//! set so that its droop law gives that engine torque at the nominal speed
+//! (Omega_i = Omega + Q_e / K3, the pilot's speed-select trim).
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -79,6 +86,34 @@ pub struct Flapping {
     pub zeta_0: f64,
 }
 
+/// The drive train and engine at trim (torque balance).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct DriveTrim {
+    /// Rotor speed, rad/s and rpm, and the tail rotor's speed, rad/s.
+    pub rotor_speed: f64,
+    pub rotor_rpm: f64,
+    pub tail_rotor_speed: f64,
+    /// Revolution-mean main-rotor aerodynamic torque (= shaft torque) and
+    /// tail-rotor torque, N m.
+    pub main_rotor_torque_nm: f64,
+    pub tail_rotor_torque_nm: f64,
+    /// Engine torque referred to the rotor = main + gear ratio x tail, N m, and
+    /// its fraction of the maximum.
+    pub engine_torque_nm: f64,
+    pub engine_torque_fraction: f64,
+    /// Powers, kW: engines, main rotor, tail rotor.
+    pub engine_power_kw: f64,
+    pub main_rotor_power_kw: f64,
+    pub tail_rotor_power_kw: f64,
+    /// Governor speed select Omega_i (rad/s) and droop gain K3 (N m per rad/s).
+    pub governor_speed_select: f64,
+    pub droop_gain: f64,
+    /// Shaft twist under the trim torque, rad.
+    pub shaft_twist: f64,
+    /// Whether the rotor speed is a degree of freedom (drive train enabled).
+    pub rotor_speed_free: bool,
+}
+
 /// A trimmed flight condition.
 #[derive(Debug, Clone, Serialize)]
 pub struct Trim {
@@ -92,6 +127,7 @@ pub struct Trim {
     pub ct: f64,
     pub tail_thrust_n: f64,
     pub main_rotor_power_kw: f64,
+    pub drive: DriveTrim,
     pub advance_ratio: f64,
     /// Averaged (u, v, w dot m/s^2; p, q, r dot rad/s^2).
     pub residuals: [f64; 6],
@@ -126,6 +162,35 @@ fn unknowns_to(model: &mut Model, y: &[f64; 6], speed: f64, x: &mut [f64]) {
         x[l.eta(k)] = 0.0;
         x[l.eta_dot(k)] = 0.0;
     }
+    // The rotor at the nominal speed (held by `hold_airframe` during trim).
+    let omega = model.params().rotor.omega;
+    x[l.azimuth()] = x[l.azimuth()].rem_euclid(2.0 * PI);
+    x[l.rotor_speed()] = omega;
+    x[l.engine_speed()] = omega;
+}
+
+/// Sets the drive-train and governor states for the mean torques `q_main`, `q_tail`
+/// (torque balance at the nominal speed); returns the engine torque.
+fn set_drive(
+    p: &Params,
+    l: &super::layout::Layout,
+    q_main: f64,
+    q_tail: f64,
+    x: &mut [f64],
+) -> f64 {
+    let omega = p.rotor.omega;
+    let q_e = q_main + p.tail_gear_ratio() * q_tail;
+    x[l.rotor_speed()] = omega;
+    x[l.engine_speed()] = omega;
+    x[l.shaft_twist()] = if p.drive.enabled {
+        q_main / p.drive.shaft_stiffness
+    } else {
+        0.0
+    };
+    x[l.fuel()] = q_e;
+    x[l.engine_torque()] = q_e;
+    x[l.speed_select()] = omega + q_e / p.engine.k3(omega);
+    q_e
 }
 
 struct Averages {
@@ -134,6 +199,7 @@ struct Averages {
     ct: f64,
     tail: f64,
     torque: f64,
+    tail_torque: f64,
 }
 
 fn evaluate(
@@ -167,6 +233,7 @@ fn evaluate(
         ct: 0.0,
         tail: 0.0,
         torque: 0.0,
+        tail_torque: 0.0,
     };
     for k in 0..steps {
         rk.step(model, k as f64 * dt, dt, x, &u)?;
@@ -178,6 +245,7 @@ fn evaluate(
         a.ct += o.ct / steps as f64;
         a.tail += o.tail_thrust / steps as f64;
         a.torque += o.torque / steps as f64;
+        a.tail_torque += o.tail_torque / steps as f64;
     }
     Ok(a)
 }
@@ -421,10 +489,11 @@ pub fn trim_with(speed_kt: f64, params: &Params, opt: &TrimOptions) -> Result<Tr
         });
     }
     let mu = speed / vtip;
+    let q_e = set_drive(params, &l, a.torque, a.tail_torque, &mut x);
     let n = l.n_blades as f64;
     let (mut b0, mut b1c, mut b1s, mut z0) = (0.0, 0.0, 0.0, 0.0);
     for i in 0..l.n_blades {
-        let psi = model.azimuth(0.0, i);
+        let psi = model.azimuth(&x, i);
         let beta = x[l.beta(i)];
         b0 += beta / n;
         b1c += 2.0 * beta * psi.cos() / n;
@@ -462,6 +531,22 @@ pub fn trim_with(speed_kt: f64, params: &Params, opt: &TrimOptions) -> Result<Tr
         ct: a.ct,
         tail_thrust_n: a.tail,
         main_rotor_power_kw: a.torque * r.omega / 1000.0,
+        drive: DriveTrim {
+            rotor_speed: r.omega,
+            rotor_rpm: r.omega * 60.0 / (2.0 * PI),
+            tail_rotor_speed: params.tail_gear_ratio() * r.omega,
+            main_rotor_torque_nm: a.torque,
+            tail_rotor_torque_nm: a.tail_torque,
+            engine_torque_nm: q_e,
+            engine_torque_fraction: q_e / params.engine.max_torque,
+            engine_power_kw: q_e * r.omega / 1000.0,
+            main_rotor_power_kw: a.torque * r.omega / 1000.0,
+            tail_rotor_power_kw: a.tail_torque * params.tail_rotor.omega / 1000.0,
+            governor_speed_select: x[l.speed_select()],
+            droop_gain: params.engine.k3(r.omega),
+            shaft_twist: x[l.shaft_twist()],
+            rotor_speed_free: params.drive.enabled,
+        },
         advance_ratio: mu,
         residuals: a.res,
         residual_norm: resid,
@@ -487,4 +572,263 @@ pub fn momentum_lambda(ct: f64, mu: f64, mu_z: f64) -> f64 {
         lam = 0.5 * (lam + next);
     }
     lam
+}
+
+/// Quasi-static rigid-body accelerations (u, v, w, p, q, r dots, FRD) of the nonlinear
+/// model at the trim state with `state` perturbations (index, increment) and blade-pitch
+/// increments `controls` (theta_0, theta_1s, theta_1c, theta_0T, rad), computed the way
+/// the residualization of `derivatives` defines them but without any linearization,
+/// multiblade transform or azimuth averaging: the rigid body is held at the perturbed
+/// state and given a prescribed acceleration a (`Model::held_accel`); everything else
+/// (blades, unsteady lift, inflow, servos, elastic modes, and the rotor speed, drive train
+/// and governor when `params.drive.enabled`, else the rotor speed is held) is integrated
+/// to its periodic steady state over `settle_revs` revolutions under it; the one-revolution
+/// mean of `Outputs::quasi_static_accel` (the rigid block's acceleration with the rest at
+/// their steady accelerations) gives the next a, to the fixed point a = mean(...) (the
+/// residualized model: fast states steady, the airframe accelerating with the blades'
+/// inertia on it). The fixed point contracts by the rotor's share of the inertia coupling
+/// (~0.1 per iteration); `FIXED_POINT_ITERATIONS` iterations.
+/// A finite difference of two such evaluations is a quasi-static derivative of the
+/// nonlinear model, independent of the linearization.
+pub fn quasi_static_accelerations(
+    params: &Params,
+    trim: &Trim,
+    state: &[(usize, f64)],
+    controls: [f64; 4],
+    settle_revs: usize,
+) -> Result<[f64; 6]> {
+    let mut model = Model::new(params.clone())?;
+    let c = trim.controls.to_array();
+    model.trim = Swashplate::from_array(std::array::from_fn(|k| c[k] + controls[k]));
+    model.hold_airframe = true;
+    model.free_modes = true;
+    model.free_drive = params.drive.enabled;
+    let l = *model.layout();
+    if trim.state.len() != l.len {
+        return Err(VehicleError::Input(
+            "trim state does not match the parameters' layout".into(),
+        ));
+    }
+    let mut x = trim.state.clone();
+    for &(k, dv) in state {
+        x[k] += dv;
+    }
+    let mut rk = Rk4::new(l.len);
+    let (steps, dt) = (trim.steps_per_rev, trim.step_s);
+    let u = Inceptors::default();
+    let mut mean = [0.0; 6];
+    for it in 0..FIXED_POINT_ITERATIONS {
+        let revs = if it == 0 {
+            settle_revs
+        } else {
+            settle_revs.div_ceil(2)
+        };
+        for k in 0..revs * steps {
+            rk.step(&mut model, k as f64 * dt, dt, &mut x, &u)?;
+        }
+        mean = [0.0; 6];
+        for k in 0..steps {
+            rk.step(&mut model, k as f64 * dt, dt, &mut x, &u)?;
+            for (m, v) in mean.iter_mut().zip(model.out.quasi_static_accel) {
+                *m += v / steps as f64;
+            }
+        }
+        model.held_accel = mean;
+    }
+    Ok(mean)
+}
+
+/// Iterations of the fixed point in [`quasi_static_accelerations`].
+pub const FIXED_POINT_ITERATIONS: usize = 4;
+
+/// An isolated-rotor trim target (wind-tunnel style, airframe held): flight speed,
+/// shaft angle (positive aft, i.e. -6 deg is the shaft tilted 6 deg forward of the
+/// normal to the flight path), thrust along the shaft and first-harmonic flapping
+/// beta = beta_0 + beta_1c cos psi + beta_1s sin psi (psi from aft in the sense of
+/// rotation, relative to the shaft).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct RotorTrimTarget {
+    pub speed_m_s: f64,
+    pub shaft_angle: f64,
+    pub thrust_n: f64,
+    pub beta_1c: f64,
+    pub beta_1s: f64,
+}
+
+/// The rotor-trim result: swashplate, flapping, torque and power.
+#[derive(Debug, Clone, Serialize)]
+pub struct RotorTrim {
+    pub target: RotorTrimTarget,
+    pub theta_0: f64,
+    pub theta_1s: f64,
+    pub theta_1c: f64,
+    pub thrust_n: f64,
+    pub beta_0: f64,
+    pub beta_1c: f64,
+    pub beta_1s: f64,
+    pub torque_nm: f64,
+    pub power_kw: f64,
+    pub advance_ratio: f64,
+    pub iterations: usize,
+}
+
+fn rotor_eval(
+    model: &mut Model,
+    rk: &mut Rk4,
+    c: [f64; 3],
+    tg: &RotorTrimTarget,
+    x: &mut [f64],
+    settle: usize,
+    steps: usize,
+) -> Result<[f64; 6]> {
+    let theta = tg.shaft_angle + model.params().airframe.shaft_tilt;
+    unknowns_to(model, &[c[0], c[1], c[2], 0.0, 0.0, theta], tg.speed_m_s, x);
+    model.hold_airframe = true;
+    let l = *model.layout();
+    let dt = 2.0 * PI / model.params().rotor.omega / steps as f64;
+    let u = Inceptors::default();
+    for _ in 0..settle * steps {
+        rk.step(model, 0.0, dt, x, &u)?;
+    }
+    let (mut thrust, mut torque, mut b0, mut b1c, mut b1s) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let n = steps as f64;
+    for _ in 0..steps {
+        rk.step(model, 0.0, dt, x, &u)?;
+        thrust += model.out.thrust / n;
+        torque += model.out.torque / n;
+        let psi = model.azimuth(x, 0);
+        let beta = x[l.beta(0)];
+        b0 += beta / n;
+        b1c += 2.0 * beta * psi.cos() / n;
+        b1s += 2.0 * beta * psi.sin() / n;
+    }
+    Ok([thrust, b1c, b1s, b0, torque, 0.0])
+}
+
+/// Trims the isolated rotor of `params` (airframe held at zero roll and the pitch that
+/// gives the shaft angle, horizontal flight path) to `target` by Newton on
+/// (theta_0, theta_1s, theta_1c) with a finite-difference Jacobian.
+pub fn rotor_trim(params: &Params, target: &RotorTrimTarget) -> Result<RotorTrim> {
+    let mut model = Model::new(params.clone())?;
+    let l = *model.layout();
+    let mut rk = Rk4::new(l.len);
+    let mut x = vec![0.0; l.len];
+    x[l.inflow] = guess_lambda(params);
+    x[l.tail_inflow] = 0.05;
+    let g = guess(params, target.speed_m_s);
+    let mut c = [g[0], g[1], 0.0];
+    let steps = 256;
+    let scale = [target.thrust_n, 0.01, 0.01];
+    let resid = |v: &[f64; 6]| {
+        [
+            (v[0] - target.thrust_n) / scale[0],
+            (v[1] - target.beta_1c) / scale[1],
+            (v[2] - target.beta_1s) / scale[2],
+        ]
+    };
+    let mut v = rotor_eval(&mut model, &mut rk, c, target, &mut x, 25, steps)?;
+    let mut iterations = 0;
+    loop {
+        let r = resid(&v);
+        let nrm = r.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if nrm < 1e-4 {
+            break;
+        }
+        if iterations >= 25 {
+            return Err(VehicleError::TrimFailed {
+                speed_kt: target.speed_m_s / KT,
+                iterations,
+                residual: nrm,
+            });
+        }
+        iterations += 1;
+        let h = 1e-3;
+        let mut jac = [[0.0; 3]; 3];
+        for j in 0..3 {
+            let mut cj = c;
+            cj[j] += h;
+            let mut xj = x.clone();
+            let vj = rotor_eval(&mut model, &mut rk, cj, target, &mut xj, 4, steps)?;
+            let rj = resid(&vj);
+            for i in 0..3 {
+                jac[i][j] = (rj[i] - r[i]) / h;
+            }
+        }
+        // 3 x 3 solve by Cramer's rule.
+        let det = |m: &[[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let d = det(&jac);
+        if !(d.is_finite() && d.abs() > 1e-300) {
+            return Err(VehicleError::TrimFailed {
+                speed_kt: target.speed_m_s / KT,
+                iterations,
+                residual: nrm,
+            });
+        }
+        let mut dc = [0.0; 3];
+        for (j, dcj) in dc.iter_mut().enumerate() {
+            let mut mj = jac;
+            for i in 0..3 {
+                mj[i][j] = -r[i];
+            }
+            *dcj = det(&mj) / d;
+        }
+        let big = dc.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        if big > 0.03 {
+            dc.iter_mut().for_each(|a| *a *= 0.03 / big);
+        }
+        for j in 0..3 {
+            c[j] += dc[j];
+        }
+        v = rotor_eval(&mut model, &mut rk, c, target, &mut x, 6, steps)?;
+    }
+    let r = &params.rotor;
+    Ok(RotorTrim {
+        target: *target,
+        theta_0: c[0],
+        theta_1s: c[1],
+        theta_1c: c[2],
+        thrust_n: v[0],
+        beta_0: v[3],
+        beta_1c: v[1],
+        beta_1s: v[2],
+        torque_nm: v[4],
+        power_kw: v[4] * r.omega / 1000.0,
+        advance_ratio: target.speed_m_s * target.shaft_angle.cos() / (r.omega * r.radius),
+        iterations,
+    })
+}
+
+/// The research Puma of Bousman et al. (NASA TM 110421) as encoded in M1: the default
+/// model with M1's rotor speed (267.4 rpm), radius (7.490 m) and chord (0.537 m), the
+/// linear fit of its twist (theta = theta_root + 1.841 deg - 8 deg r/R, M1's
+/// `puma_blade.m`), and flight 123's air density (1.05 kg/m^3, M1 `flight123.set`).
+/// Returns the parameters and the offset theta_0 (hub centre) - theta_root, rad.
+pub fn research_puma(base: &Params) -> (Params, f64) {
+    let mut p = base.clone();
+    p.rotor.omega = 267.4 / 60.0 * 2.0 * PI;
+    p.rotor.radius = 7.490;
+    p.rotor.chord = 0.537;
+    p.rotor.twist = -8f64.to_radians();
+    p.rotor.air_density = 1.05;
+    (p, 1.841f64.to_radians())
+}
+
+/// Bousman et al.'s flight 123 (M1 `flight123.set`): mu = 0.321, shaft angle -6 deg,
+/// C_T/sigma = 0.0695 at rho = 1.05 kg/m^3, flapping 0.42 deg (1c), -0.14 deg (1s).
+pub fn flight_123_target(p: &Params) -> RotorTrimTarget {
+    let r = &p.rotor;
+    let vt = r.omega * r.radius;
+    let alpha_s = -6f64.to_radians();
+    let sigma = 0.09129;
+    RotorTrimTarget {
+        speed_m_s: 0.321 * vt / alpha_s.cos(),
+        shaft_angle: alpha_s,
+        thrust_n: 0.0695 * r.air_density * sigma * PI * r.radius * r.radius * vt * vt,
+        beta_1c: 0.42f64.to_radians(),
+        beta_1s: -0.14f64.to_radians(),
+    }
 }

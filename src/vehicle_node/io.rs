@@ -15,11 +15,14 @@ use super::diagnostics::{PumaDiagnostics, Snapshot};
 use super::note;
 use super::step_loop::{AccelRecord, PumaStats};
 use crate::node::io::{async_wake, hand_over, InputCounters};
+use crate::node::media::Tap;
 use crate::node::messages::{
     Accel, AccelStamped, DiagnosticArray, Float64MultiArray, Header, InceptorDeflection,
     MultiArrayDimension, MultiArrayLayout, Time, Vector3,
 };
+use crate::node::named_messages::Gearing;
 use crate::node::params::Mode;
+use crate::node::sim_clock::StampClock;
 use crate::node::step_loop::EventFd;
 use crate::node::timing;
 
@@ -31,6 +34,7 @@ pub async fn input_task(
     stats: Arc<PumaStats>,
     step_thread: std::thread::Thread,
     mode: Mode,
+    media: Tap,
     mut stop: watch::Receiver<bool>,
 ) {
     let mut stream = std::pin::pin!(sub.async_stream());
@@ -43,6 +47,9 @@ pub async fn input_task(
         tokio::select! {
             item = stream.next() => {
                 let Some(item) = item else { return };
+                if let Ok((m, _)) = &item {
+                    media.log(m);
+                }
                 let pushed = hand_over(item, inceptors, &mut ring, &stats.counts, &mut counters);
                 if pushed && mode == Mode::Lockstep {
                     step_thread.unpark();
@@ -53,6 +60,16 @@ pub async fn input_task(
     }
 }
 
+/// Recording / live view of `puma_node`'s topics (issue 19).
+#[derive(Debug, Clone, Default)]
+pub struct MediaTaps {
+    pub input: Tap,
+    pub output: Tap,
+    pub diagnostics: Tap,
+    pub gearing: Tap,
+    pub gearing_axes: Tap,
+}
+
 /// Everything the output task needs.
 pub struct OutputTask<'a> {
     pub node: &'a Node,
@@ -60,6 +77,9 @@ pub struct OutputTask<'a> {
     pub diagnostics: &'a Publisher<DiagnosticArray>,
     /// `/vehicle/gearing` (docs/puma_node.md).
     pub gearing: &'a Publisher<Float64MultiArray>,
+    /// `/vehicle/gearing_axes`: the same gearing with named fields.
+    pub gearing_axes: &'a Publisher<Gearing>,
+    pub taps: MediaTaps,
     pub ring: Consumer<AccelRecord>,
     pub wake: EventFd,
     pub stats: Arc<PumaStats>,
@@ -67,6 +87,8 @@ pub struct OutputTask<'a> {
     pub period: Duration,
     pub frame_id: String,
     pub sim_stamps: bool,
+    /// ROS time (`/clock` with use_sim_time, `node::sim_clock`).
+    pub clock: StampClock,
 }
 
 fn message(rec: &AccelRecord, stamp: Time, frame_id: &str) -> AccelStamped {
@@ -118,6 +140,28 @@ pub fn gearing_changed(last: Option<[f64; 4]>, g: [f64; 4]) -> bool {
 }
 
 impl OutputTask<'_> {
+    /// Publishes the gearing on both topics (positional and named); returns the errors.
+    async fn publish_gearing(&self, g: [f64; 4], stamp: Time) -> u64 {
+        let arr = gearing_message(g);
+        let named = Gearing::from_array(
+            Header {
+                stamp,
+                frame_id: self.frame_id.clone(),
+            },
+            g,
+        );
+        self.taps.gearing.log(&arr);
+        self.taps.gearing_axes.log(&named);
+        let mut errors = 0;
+        if self.gearing.async_publish(arr).await.is_err() {
+            errors += 1;
+        }
+        if self.gearing_axes.async_publish(named).await.is_err() {
+            errors += 1;
+        }
+        errors
+    }
+
     /// Runs until `stop` changes; returns the diagnostics for the summary.
     pub async fn run(mut self, mut stop: watch::Receiver<bool>) -> (PumaDiagnostics, Snapshot) {
         let wake = match async_wake(&self.wake, "puma_node") {
@@ -133,7 +177,7 @@ impl OutputTask<'_> {
         let mut publish_errors = 0u64;
         let mut stop_reported = false;
         let mut gearing_sent: Option<[f64; 4]> = None;
-        let mut gearing_now: Option<[f64; 4]> = None;
+        let mut gearing_now: Option<([f64; 4], Time)> = None;
         loop {
             tokio::select! {
                 guard = wake.readable() => {
@@ -143,21 +187,20 @@ impl OutputTask<'_> {
                     while let Ok(rec) = self.ring.pop() {
                         self.diag.record_step(&rec);
                         let stamp = if self.sim_stamps {
-                            Time::from_nanos(self.node.time_now().to_nanos())
+                            Time::from_nanos(self.clock.now_ns())
                         } else {
                             Time::from_nanos(rec.stamp_ns)
                         };
                         let msg = message(&rec, stamp, &self.frame_id);
+                        self.taps.output.log(&msg);
                         if self.accel.async_publish(msg).await.is_err() {
                             publish_errors += 1;
                         }
                         self.diag.record_publish(&rec, timing::monotonic_ns());
-                        gearing_now = Some(rec.gearing);
+                        gearing_now = Some((rec.gearing, stamp));
                         if gearing_changed(gearing_sent, rec.gearing) {
                             gearing_sent = Some(rec.gearing);
-                            if self.gearing.async_publish(gearing_message(rec.gearing)).await.is_err() {
-                                publish_errors += 1;
-                            }
+                            publish_errors += self.publish_gearing(rec.gearing, stamp).await;
                         }
                     }
                     if !stop_reported && self.stats.stopped.load(Relaxed) {
@@ -166,8 +209,9 @@ impl OutputTask<'_> {
                         note(&format!("puma_node: ERROR: {why}"));
                         // Say so at once rather than at the next period.
                         let snap = Snapshot::read(&self.stats, publish_errors);
-                        let stamp = Time::from_nanos(self.node.time_now().to_nanos());
+                        let stamp = Time::from_nanos(self.clock.now_ns());
                         let arr = self.diag.status(snap, Some(why), stamp);
+                        self.taps.diagnostics.log(&arr);
                         if self.diagnostics.async_publish(arr).await.is_err() {
                             publish_errors += 1;
                         }
@@ -176,16 +220,18 @@ impl OutputTask<'_> {
                 _ = tick.tick() => {
                     let snap = Snapshot::read(&self.stats, publish_errors);
                     let why = self.stats.stop_reason.get().map(String::as_str);
-                    let stamp = Time::from_nanos(self.node.time_now().to_nanos());
-                    let arr = self.diag.status(snap, why, stamp);
+                    let stamp = Time::from_nanos(self.clock.now_ns());
+                    let mut arr = self.diag.status(snap, why, stamp);
+                    if let Some(first) = arr.status.first_mut() {
+                        first.values.extend(crate::node::media::diagnostic_values(self.taps.diagnostics.media()));
+                    }
+                    self.taps.diagnostics.log(&arr);
                     if self.diagnostics.async_publish(arr).await.is_err() {
                         publish_errors += 1;
                     }
-                    if let Some(g) = gearing_now {
+                    if let Some((g, gstamp)) = gearing_now {
                         gearing_sent = Some(g);
-                        if self.gearing.async_publish(gearing_message(g)).await.is_err() {
-                            publish_errors += 1;
-                        }
+                        publish_errors += self.publish_gearing(g, gstamp).await;
                     }
                 }
                 _ = stop.changed() => break,
