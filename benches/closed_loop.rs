@@ -10,8 +10,8 @@ use std::hint::black_box;
 
 use biopilot::closed_loop::{default_pilot, ClosedLoop, LoopSettings, Scenario, TrimmedVehicle};
 use biopilot::model_file::ModelFile;
-use biopilot::node::default_model::MAYO_MODEL_JSON;
 use biopilot::pilot::arms::{bdft_arms, ArmsConfig};
+use biopilot::pilot::default_model::MAYO_MODEL_JSON;
 use biopilot::pilot::muscle::Task;
 use biopilot::vehicle::Params;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};

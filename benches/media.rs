@@ -5,10 +5,10 @@
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use biopilot::node::media::{Media, MediaConfig, Tap};
-use biopilot::node::messages::{AccelStamped, Header, InceptorDeflection, Time};
-use biopilot::node::params::Reliability;
-use biopilot::node::qos;
+use biopilot::ros::media::{Media, MediaConfig, Tap};
+use biopilot::ros::messages::{AccelStamped, Header, InceptorDeflection, Time};
+use biopilot::ros::params::Reliability;
+use biopilot::ros::qos;
 use criterion::{criterion_group, criterion_main, Criterion};
 
 fn inceptors(k: u64) -> InceptorDeflection {

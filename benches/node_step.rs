@@ -8,11 +8,11 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use biopilot::lti::{discretize, Discretization, Port, StateSpace, TimeDomain};
-use biopilot::node::default_model;
-use biopilot::node::pao_dither::Dither;
-use biopilot::node::step::{
+use biopilot::pilot::default_model;
+use biopilot::pilot_node::step::{
     CoreConfig, KernelChoice, PilotCore, Sample, ACCEL_CHANNELS, INCEPTOR_OUTPUTS,
 };
+use biopilot::signal::pao_dither::Dither;
 use criterion::{criterion_group, criterion_main, Criterion};
 use faer::Mat;
 

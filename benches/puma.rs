@@ -63,8 +63,8 @@ fn bench(c: &mut Criterion) {
 /// published seat accelerations, 5 derivative evaluations) at 1 ms, with an
 /// inceptor sample accepted every step as in lockstep.
 fn node_core(c: &mut Criterion) {
-    use biopilot::vehicle_node::core::{CoreConfig, InceptorSample, VehicleCore};
-    use biopilot::vehicle_node::excitation::Excitation;
+    use biopilot::vehicle::core::{CoreConfig, InceptorSample, VehicleCore};
+    use biopilot::vehicle::excitation::Excitation;
     let cfg = CoreConfig {
         speed_kt: 0.0,
         params: Params::default(),

@@ -8,12 +8,12 @@
 use futures::StreamExt;
 use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions};
 
-use biopilot::node::messages::{AccelStamped, Header, InceptorDeflection, RosType};
-use biopilot::node::params::Reliability;
-use biopilot::node::qos;
+use biopilot::ros::messages::{AccelStamped, Header, InceptorDeflection, RosType};
+use biopilot::ros::params::Reliability;
+use biopilot::ros::qos;
 
 fn main() {
-    // Same runtime as pilot_node (src/node/app.rs): one current thread.
+    // Same runtime as pilot_node (src/pilot_node/app.rs): one current thread.
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()

@@ -11,12 +11,12 @@ use biopilot::closed_loop::{
     default_pilot, ClosedLoop, GearingRamp, Hold, LoopSettings, Scenario, TrimmedVehicle,
     DEFAULT_TRAVEL,
 };
+use biopilot::lti::at_step::at_step;
 use biopilot::lti::StateSpace;
-use biopilot::node::discretize_model::at_step;
-use biopilot::node::step::{CoreConfig as PilotConfig, PilotCore, Sample as AccelSample};
+use biopilot::pilot_node::step::{CoreConfig as PilotConfig, PilotCore, Sample as AccelSample};
+use biopilot::vehicle::core::{CoreConfig, InceptorSample, VehicleCore};
+use biopilot::vehicle::excitation::{Excitation, Kind};
 use biopilot::vehicle::Params;
-use biopilot::vehicle_node::core::{CoreConfig, InceptorSample, VehicleCore};
-use biopilot::vehicle_node::excitation::{Excitation, Kind};
 use std::sync::OnceLock;
 
 const DT: f64 = 1e-3;

@@ -1,9 +1,9 @@
-//! The fuzz targets' entry points (`biopilot::node::untrusted`, fuzz/) under proptest in
+//! The fuzz targets' entry points (`biopilot::untrusted`, fuzz/) under proptest in
 //! `cargo test` (issue 17): arbitrary bytes, and the committed seeds with random edits
 //! (byte flips, insertions, deletions, truncation), a few hundred cases each. Never a
 //! panic; and every seed reaches the deep end (a valid model, valid parameters, decoded
 //! payloads), so the fuzzers start from inputs that matter.
-use biopilot::node::untrusted;
+use biopilot::untrusted;
 use proptest::prelude::*;
 
 fn seeds(target: &str) -> Vec<Vec<u8>> {

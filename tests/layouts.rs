@@ -1,7 +1,7 @@
 //! The shipped layouts (`layouts/`) plot fields that exist: every Foxglove message path and
 //! every PlotJuggler curve names a topic the nodes publish and a numeric field of its type,
 //! resolved through the same `.msg` definitions the recordings carry as schemas.
-use biopilot::node::ros_schemas::definition;
+use biopilot::ros::ros_schemas::definition;
 
 /// The topics the layouts may use and their types.
 const TOPICS: &[(&str, &str)] = &[

@@ -1,12 +1,12 @@
-//! Recording without DDS (issue 19): messages logged through `node::media` come back from
+//! Recording without DDS (issue 19): messages logged through `ros::media` come back from
 //! the MCAP file equal, in order, with rosbag2's schema names and QoS metadata; and
 //! `biopilot sim --mcap` records the run it prints.
-use biopilot::node::mcap_read::{read_topic, topics};
-use biopilot::node::media::{Media, MediaConfig, Tap};
-use biopilot::node::messages::{AccelStamped, Header, InceptorDeflection, Time};
-use biopilot::node::named_messages::{Gearing, PaoMarginAxes};
-use biopilot::node::params::Reliability;
-use biopilot::node::qos;
+use biopilot::ros::mcap_read::{read_topic, topics};
+use biopilot::ros::media::{Media, MediaConfig, Tap};
+use biopilot::ros::messages::{AccelStamped, Header, InceptorDeflection, Time};
+use biopilot::ros::named_messages::{Gearing, PaoMarginAxes};
+use biopilot::ros::params::Reliability;
+use biopilot::ros::qos;
 
 fn accel(k: i64) -> AccelStamped {
     let mut a = AccelStamped {

@@ -5,7 +5,7 @@
 //! equal the Rust struct's (via serde_json), and nothing may be left over.
 use std::path::PathBuf;
 
-use biopilot::node::messages::*;
+use biopilot::ros::messages::*;
 use rustdds::cdr_encoding;
 use serde::Serialize;
 use serde_json::{json, Map, Value};
@@ -283,7 +283,7 @@ fn diagnostic_levels_match_msg_constants() {
 #[test]
 fn float64_multi_array_matches_msg() {
     // puma_node's /vehicle/gearing message, as it sends it.
-    check(&biopilot::vehicle_node::io::gearing_message([
+    check(&biopilot::puma_node::io::gearing_message([
         0.3, 1.0, 1.25, 0.0,
     ]));
     check(&Float64MultiArray::default());
@@ -291,7 +291,7 @@ fn float64_multi_array_matches_msg() {
 
 #[test]
 fn named_gearing_and_margin_match_msg() {
-    use biopilot::node::named_messages::{Gearing, PaoAxisMargin, PaoMarginAxes};
+    use biopilot::ros::named_messages::{Gearing, PaoAxisMargin, PaoMarginAxes};
     check(&Gearing {
         header: header(),
         collective: 0.4,
@@ -322,12 +322,12 @@ fn named_gearing_and_margin_match_msg() {
 
 #[test]
 fn rosout_log_matches_msg() {
-    check(&biopilot::node::ros_log::RosLog {
+    check(&biopilot::ros::ros_log::RosLog {
         stamp: time(),
         level: 30,
         name: "biopilot.pilot".into(),
         msg: "topic /cockpit/accel: incompatible QoS".into(),
-        file: "src/node/peer_check.rs".into(),
+        file: "src/ros/peer_check.rs".into(),
         function: String::new(),
         line: 42,
     });

@@ -3,8 +3,8 @@
 //! exported on request, and remaps reach the topic names.
 use biopilot::lti::{Port, StateSpace, TimeDomain};
 use biopilot::model_file::ModelFile;
-use biopilot::node::app::{describe, setup};
-use biopilot::node::params::Mode;
+use biopilot::pilot_node::app::{describe, setup};
+use biopilot::runtime::mode::Mode;
 use faer::Mat;
 
 fn argv(s: &str) -> Vec<String> {
@@ -217,7 +217,7 @@ fn online_pao_margin_dithers_every_driven_axis_and_names_bad_settings() {
     // 60 s window and 16.384 s segments at the 1 kHz default step.
     assert_eq!(o.window_samples, 60_000);
     assert_eq!(o.estimators[0].1.segment, 16_384);
-    assert!(biopilot::node::app::describe(&s)
+    assert!(biopilot::pilot_node::app::describe(&s)
         .iter()
         .any(|l| l.contains("online on collective cyclic_longitudinal")));
     for (args, name) in [

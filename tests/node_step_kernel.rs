@@ -3,7 +3,7 @@
 //! recursion x⁺ = A x + B u, y = C x + D u evaluated with faer products, and
 //! the modal one must be refused for a defective A.
 use biopilot::lti::{Port, StateSpace, TimeDomain};
-use biopilot::node::step::{DiscreteStepper, KernelChoice, ACCEL_CHANNELS, INCEPTOR_OUTPUTS};
+use biopilot::pilot_node::step::{DiscreteStepper, KernelChoice, ACCEL_CHANNELS, INCEPTOR_OUTPUTS};
 use faer::Mat;
 
 /// Deterministic uniform numbers in [-1, 1) (64-bit LCG, Knuth's constants).

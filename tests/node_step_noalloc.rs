@@ -4,21 +4,22 @@
 //! the ring transfers, the eventfd wake-up, the PAO tap and a run-time change of the
 //! output limits, all run under assert_no_alloc; with the simulator input adapter (axes,
 //! units, trim capture or washout) as well. (Recording and the live view are not on the
-//! step: the I/O tasks log what they publish, `node::media`.)
+//! step: the I/O tasks log what they publish, `ros::media`.)
 //! One test function, because the violation counter is process-global.
 use std::sync::Arc;
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
+use biopilot::lti::at_step;
 use biopilot::lti::{Port, StateSpace, TimeDomain};
-use biopilot::node::input_adapter::{
+use biopilot::pilot::default_model;
+use biopilot::pilot_node::input_adapter::{
     AdapterConfig, AngularUnits, Frame, InputAdapter, Kind, LinearUnits, TrimMethod,
 };
-use biopilot::node::pao_dither::Dither;
-use biopilot::node::pao_tap::tap;
-use biopilot::node::runtime_params::SharedLimits;
-use biopilot::node::step::{CoreConfig, KernelChoice, PilotCore, Sample, ACCEL_CHANNELS};
-use biopilot::node::step_loop::{EventFd, SharedStats, StepLoop};
-use biopilot::node::{default_model, discretize_model};
+use biopilot::pilot_node::runtime_params::SharedLimits;
+use biopilot::pilot_node::step::{CoreConfig, KernelChoice, PilotCore, Sample, ACCEL_CHANNELS};
+use biopilot::pilot_node::step_loop::{EventFd, SharedStats, StepLoop};
+use biopilot::runtime::pao_tap::tap;
+use biopilot::signal::pao_dither::Dither;
 use faer::Mat;
 
 #[global_allocator]
@@ -143,7 +144,7 @@ fn step_work_does_not_allocate() {
         "assert_no_alloc does not detect allocations"
     );
 
-    let embedded = discretize_model::at_step(&default_model::load().model, 0.001).unwrap();
+    let embedded = at_step::at_step(&default_model::load().model, 0.001).unwrap();
     // Both kernels: the modal one the node picks and the dense fallback.
     for choice in [KernelChoice::Auto, KernelChoice::Dense] {
         for (sys, name) in [(&embedded, "embedded"), (&big_model(), "64-state")] {

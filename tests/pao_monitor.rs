@@ -3,15 +3,15 @@
 //! L = P V reaches +1 at w = sqrt(3) w0 with margin 8/g (Routh). (a) from the model, (b) online
 //! from the node's signals in closed loop with a probing dither and an unknown disturbance.
 use biopilot::lti::{discretize, Discretization, Port, StateSpace, TimeDomain};
-use biopilot::node::messages::PaoMargin;
-use biopilot::node::messages::{DiagnosticStatus, Header};
-use biopilot::node::pao_dither::Dither;
-use biopilot::node::pao_live::{dither_band, estimators};
-use biopilot::node::pao_monitor::{
+use biopilot::pilot_node::pao_live::{dither_band, estimators};
+use biopilot::pilot_node::pao_monitor::{
     diagnostic_status, flag_outside_band, message, Entry, Levels, ModelMargins, ModelResult,
     OnlineEstimator, Snapshot,
 };
-use biopilot::node::pao_tap::TapSample;
+use biopilot::ros::messages::PaoMargin;
+use biopilot::ros::messages::{DiagnosticStatus, Header};
+use biopilot::runtime::pao_tap::TapSample;
+use biopilot::signal::pao_dither::Dither;
 use faer::Mat;
 
 const F_CRIT_HZ: f64 = 3.0;

@@ -5,15 +5,15 @@
 //! estimator, and the estimate compared with the model-based margin of the linearized
 //! loop (`closed_loop::axis_margin`: critical gearing / G).
 use biopilot::closed_loop::{axis_margin, default_pilot, default_vehicle};
-use biopilot::node::app::PAO_BAND_HZ;
-use biopilot::node::discretize_model;
-use biopilot::node::pao_dither::Dither;
-use biopilot::node::pao_live::{dither_band, estimators};
-use biopilot::node::pao_tap::TapSample;
-use biopilot::node::step::{CoreConfig as PilotConfig, PilotCore, Sample};
+use biopilot::lti::at_step;
+use biopilot::pilot_node::app::PAO_BAND_HZ;
+use biopilot::pilot_node::pao_live::{dither_band, estimators};
+use biopilot::pilot_node::step::{CoreConfig as PilotConfig, PilotCore, Sample};
+use biopilot::runtime::pao_tap::TapSample;
+use biopilot::signal::pao_dither::Dither;
+use biopilot::vehicle::core::{CoreConfig, InceptorSample, VehicleCore};
+use biopilot::vehicle::excitation::Excitation;
 use biopilot::vehicle::Params;
-use biopilot::vehicle_node::core::{CoreConfig, InceptorSample, VehicleCore};
-use biopilot::vehicle_node::excitation::Excitation;
 
 const DT: f64 = 1e-3;
 

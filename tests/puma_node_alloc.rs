@@ -3,9 +3,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use biopilot::vehicle::core::{CoreConfig, InceptorSample, VehicleCore};
+use biopilot::vehicle::excitation::{Excitation, Kind};
 use biopilot::vehicle::Params;
-use biopilot::vehicle_node::core::{CoreConfig, InceptorSample, VehicleCore};
-use biopilot::vehicle_node::excitation::{Excitation, Kind};
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);

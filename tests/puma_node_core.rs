@@ -1,11 +1,9 @@
-//! puma_node's real-time core (`vehicle_node::core`) against an independent
+//! puma_node's real-time core (`vehicle::core`) against an independent
 //! loop over the vehicle model, plus input rejection, timeout and the safe stop.
-use biopilot::node::step::Reject;
+use biopilot::pilot_node::step::Reject;
+use biopilot::vehicle::core::{settle_elastic, CoreConfig, Health, InceptorSample, VehicleCore};
+use biopilot::vehicle::excitation::{Excitation, Kind};
 use biopilot::vehicle::{self, Inceptors, Model, Params, Rk4};
-use biopilot::vehicle_node::core::{
-    settle_elastic, CoreConfig, Health, InceptorSample, VehicleCore,
-};
-use biopilot::vehicle_node::excitation::{Excitation, Kind};
 
 const DT: f64 = 1e-3;
 

@@ -10,7 +10,7 @@ use std::sync::mpsc;
 use std::time::Duration;
 
 use biopilot::model_file::ModelFile;
-use biopilot::node::params::Reliability;
+use biopilot::ros::params::Reliability;
 
 fn argv(s: &str) -> Vec<String> {
     s.split_whitespace().map(str::to_string).collect()
@@ -79,12 +79,12 @@ fn sweep<S>(
 fn every_pilot_node_parameter_survives_hostile_values() {
     // Issue 17, reproducer 4: diagnostics_period_s 1e300 / 1e-300 panicked (exit 101),
     // step_hz 1e-300 spun at 111 % CPU, diagnostics_period_s 1e-9 flooded 3600 msg/s.
-    let names: Vec<&'static str> = biopilot::node::params::SPECS
+    let names: Vec<&'static str> = biopilot::pilot_node::params::SPECS
         .iter()
         .map(|s| s.name)
         .collect();
     let accepted = sweep("pilot_node", &names, |a| {
-        biopilot::node::app::setup(a).map(|_| ())
+        biopilot::pilot_node::app::setup(a).map(|_| ())
     });
     // Values that are in range (0 dither, 0 rt_priority, a topic named x, ...) start.
     assert!(accepted > 0 && accepted < names.len() * HOSTILE.len() / 2);
@@ -94,7 +94,7 @@ fn every_pilot_node_parameter_survives_hostile_values() {
         ("-p diagnostics_period_s:=1e-9", "diagnostics_period_s"),
         ("-p diagnostics_period_s:=1e300", "diagnostics_period_s"),
     ] {
-        let e = biopilot::node::app::setup(&argv(&format!("--ros-args {arg}"))).unwrap_err();
+        let e = biopilot::pilot_node::app::setup(&argv(&format!("--ros-args {arg}"))).unwrap_err();
         assert!(e.contains(&format!("parameter {name}")), "{arg}: {e}");
     }
 }
@@ -106,7 +106,7 @@ fn pao_periods_are_checked_with_a_vehicle_model() {
         env!("CARGO_MANIFEST_DIR")
     );
     for v in ["1e-300", "1e300", "0"] {
-        let e = biopilot::node::app::setup(&argv(&format!(
+        let e = biopilot::pilot_node::app::setup(&argv(&format!(
             "--ros-args -p vehicle_model:={vehicle} -p pao.period_s:={v}"
         )))
         .unwrap_err();
@@ -116,12 +116,12 @@ fn pao_periods_are_checked_with_a_vehicle_model() {
 
 #[test]
 fn every_puma_node_parameter_survives_hostile_values() {
-    use biopilot::vehicle_node::params as pp;
+    use biopilot::puma_node::params as pp;
     let names: Vec<&'static str> = pp::SPECS.iter().map(|s| s.name).collect();
     // Validation for every value (the trim takes ~1 s, so the full start-up with its trim
     // runs below for the accepted timing values only).
     let accepted = sweep("puma_node", &names, |a| {
-        let args = biopilot::node::ros_args::parse(a, "puma").map_err(|e| e.to_string())?;
+        let args = biopilot::ros::ros_args::parse(a, "puma").map_err(|e| e.to_string())?;
         pp::from_args(&args, "/biopilot/puma").map(|_| ())
     });
     assert!(accepted > 0);
@@ -130,7 +130,7 @@ fn every_puma_node_parameter_survives_hostile_values() {
         "-p excitation.start_s:=0",
         "-p mode:=lockstep -p dt:=0.00005",
     ] {
-        let s = biopilot::vehicle_node::app::setup(&argv(&format!("--ros-args {arg}")));
+        let s = biopilot::puma_node::app::setup(&argv(&format!("--ros-args {arg}")));
         assert!(s.is_ok(), "{arg}: {:?}", s.err());
     }
     for (arg, name) in [
@@ -143,7 +143,7 @@ fn every_puma_node_parameter_survives_hostile_values() {
         ("-p input.max_jump_s:=0.001", "input.max_jump_s"),
     ] {
         let args =
-            biopilot::node::ros_args::parse(&argv(&format!("--ros-args {arg}")), "puma").unwrap();
+            biopilot::ros::ros_args::parse(&argv(&format!("--ros-args {arg}")), "puma").unwrap();
         let e = pp::from_args(&args, "/biopilot/puma").unwrap_err();
         assert!(e.contains(&format!("parameter {name}")), "{arg}: {e}");
     }
@@ -152,7 +152,7 @@ fn every_puma_node_parameter_survives_hostile_values() {
 #[test]
 fn lockstep_defaults_to_a_reliable_input_and_warns_when_best_effort() {
     // Issue 17, reproducer 2: best-effort lockstep lost 74 of 23000 samples silently.
-    use biopilot::node::app::{describe, setup};
+    use biopilot::pilot_node::app::{describe, setup};
     let s = setup(&argv("--ros-args -p mode:=lockstep")).unwrap();
     assert_eq!(s.params.input_reliability, Reliability::Reliable);
     assert!(!describe(&s).join("\n").contains("best-effort input"));
@@ -186,10 +186,13 @@ fn yaml_aliases_in_a_params_file_are_refused_even_under_another_node() {
         "p.yaml",
         "/other/node:\n  ros__parameters:\n    a: &a [lol, lol]\n    b: [*a, *a]\n",
     );
-    let e = biopilot::node::app::setup(&argv(&format!("--ros-args --params-file {}", f.display())))
-        .unwrap_err();
+    let e = biopilot::pilot_node::app::setup(&argv(&format!(
+        "--ros-args --params-file {}",
+        f.display()
+    )))
+    .unwrap_err();
     assert!(e.contains("--params-file") && e.contains("aliases"), "{e}");
-    let e = biopilot::node::app::setup(&argv("--ros-args -p dt:=*x")).unwrap_err();
+    let e = biopilot::pilot_node::app::setup(&argv("--ros-args -p dt:=*x")).unwrap_err();
     assert!(e.contains("parameter dt"), "{e}");
 }
 
@@ -211,7 +214,7 @@ fn a_fifo_as_params_file_or_model_is_refused_without_blocking() {
             "--ros-args {}",
             arg.replace("{}", &fifo.display().to_string())
         ));
-        let e = within(20, arg, move || biopilot::node::app::setup(&a)).unwrap_err();
+        let e = within(20, arg, move || biopilot::pilot_node::app::setup(&a)).unwrap_err();
         assert!(
             e.contains("FIFO") && e.contains("regular file"),
             "{arg}: {e}"
@@ -219,7 +222,7 @@ fn a_fifo_as_params_file_or_model_is_refused_without_blocking() {
     }
     let a = argv(&format!("--ros-args --params-file {}", fifo.display()));
     let e = within(20, "puma_node --params-file", move || {
-        biopilot::vehicle_node::app::setup(&a).map(|_| ())
+        biopilot::puma_node::app::setup(&a).map(|_| ())
     })
     .unwrap_err();
     assert!(e.contains("FIFO"), "{e}");
@@ -245,8 +248,11 @@ fn oversized_files_are_refused_with_the_limit() {
         .unwrap()
         .set_len(2 << 20) // above the 1 MiB accepted (params_yaml::MAX_PARAMS_FILE_BYTES)
         .unwrap();
-    let e = biopilot::node::app::setup(&argv(&format!("--ros-args --params-file {}", p.display())))
-        .unwrap_err();
+    let e = biopilot::pilot_node::app::setup(&argv(&format!(
+        "--ros-args --params-file {}",
+        p.display()
+    )))
+    .unwrap_err();
     assert!(e.contains("--params-file") && e.contains("bytes"), "{e}");
 }
 
@@ -326,9 +332,12 @@ fn a_utf8_bom_is_accepted_and_utf16_is_named() {
         "\u{feff}/**:\n  ros__parameters:\n    mode: lockstep\n".as_bytes(),
     )
     .unwrap();
-    let s = biopilot::node::app::setup(&argv(&format!("--ros-args --params-file {}", y.display())))
-        .unwrap();
-    assert_eq!(s.params.mode, biopilot::node::params::Mode::Lockstep);
+    let s = biopilot::pilot_node::app::setup(&argv(&format!(
+        "--ros-args --params-file {}",
+        y.display()
+    )))
+    .unwrap();
+    assert_eq!(s.params.mode, biopilot::runtime::mode::Mode::Lockstep);
 }
 
 fn biopilot_bin() -> PathBuf {
@@ -400,7 +409,7 @@ fn the_shipped_params_files_are_valid_and_keep_lockstep_reliable() {
     // would undo the lockstep default.
     let dir = env!("CARGO_MANIFEST_DIR");
     for mode in ["wall", "lockstep"] {
-        let s = biopilot::node::app::setup(&argv(&format!(
+        let s = biopilot::pilot_node::app::setup(&argv(&format!(
             "--ros-args --params-file {dir}/launch-configs/pilot_node.params.yaml -p mode:={mode}"
         )))
         .unwrap();
@@ -410,22 +419,22 @@ fn the_shipped_params_files_are_valid_and_keep_lockstep_reliable() {
             Reliability::Reliable
         };
         assert_eq!(s.params.input_reliability, want, "pilot_node {mode}");
-        let a = biopilot::node::ros_args::parse(
+        let a = biopilot::ros::ros_args::parse(
             &argv(&format!(
                 "--ros-args --params-file {dir}/launch-configs/puma_node.params.yaml -p mode:={mode}"
             )),
             "puma",
         )
         .unwrap();
-        let p = biopilot::vehicle_node::params::from_args(&a, "/biopilot/puma").unwrap();
+        let p = biopilot::puma_node::params::from_args(&a, "/biopilot/puma").unwrap();
         assert_eq!(p.input_reliability, want, "puma_node {mode}");
     }
 }
 
 #[test]
 fn puma_node_input_has_the_same_time_line_checks() {
-    use biopilot::node::input_hold::{Reject, Stamped};
-    let s = biopilot::vehicle_node::app::setup(&argv("--ros-args -p mode:=lockstep")).unwrap();
+    use biopilot::signal::input_hold::{Reject, Stamped};
+    let s = biopilot::puma_node::app::setup(&argv("--ros-args -p mode:=lockstep")).unwrap();
     let mut core = s.core;
     let at = |t: i64| Stamped {
         stamp_ns: t,

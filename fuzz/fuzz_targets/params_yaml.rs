@@ -1,7 +1,7 @@
-//! cargo-fuzz target: `biopilot::node::untrusted::params_yaml` (see fuzz/README.md).
+//! cargo-fuzz target: `biopilot::untrusted::params_yaml` (see fuzz/README.md).
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    biopilot::node::untrusted::params_yaml(data);
+    biopilot::untrusted::params_yaml(data);
 });

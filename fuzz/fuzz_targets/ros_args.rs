@@ -1,7 +1,7 @@
-//! cargo-fuzz target: `biopilot::node::untrusted::ros_args` (see fuzz/README.md).
+//! cargo-fuzz target: `biopilot::untrusted::ros_args` (see fuzz/README.md).
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    biopilot::node::untrusted::ros_args(data);
+    biopilot::untrusted::ros_args(data);
 });

@@ -95,9 +95,6 @@ pub fn arms_config(data: &Option<PathBuf>) -> Result<ArmsConfig> {
 }
 
 pub fn run(args: &BdftArgs) -> Result<()> {
-    if args.config == BdftConfig::Full {
-        return super::bdft_full::run(args);
-    }
     let freqs = parse_freq_spec(&args.freqs, args.log)?;
     let mut cfg = arms_config(&args.data)?;
     cfg.subject = args.subject.subject()?;

@@ -97,9 +97,6 @@ impl MarginArgs {
 }
 
 pub fn run(a: &MarginArgs) -> Result<()> {
-    if a.sample.is_some() {
-        return super::margin_population::run(a);
-    }
     ensure!(
         a.plot.is_none(),
         "--plot needs --sample (the population's distribution)"

@@ -1,8 +1,6 @@
 //! The `biopilot` command line: argument definitions and dispatch.
 //! One file per command; each prints human-readable text, or JSON with `--json`.
-use std::path::PathBuf;
-
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand, ValueEnum};
 
 mod arm;
 mod bdft;
@@ -84,22 +82,7 @@ pub enum Command {
 #[derive(Subcommand, Debug)]
 pub enum ModelCommand {
     /// Dimensions, ports, poles (Hz, damping), stability and DC gain
-    Info(ModelInfoArgs),
-}
-
-#[derive(Args, Debug)]
-pub struct ModelInfoArgs {
-    /// A biopilot-lti/1 JSON file
-    pub file: PathBuf,
-    #[command(flatten)]
-    pub json: JsonFlag,
-}
-
-#[derive(Args, Debug, Clone, Copy)]
-pub struct JsonFlag {
-    /// Print machine-readable JSON on stdout instead of text
-    #[arg(long)]
-    pub json: bool,
+    Info(model_info::ModelInfoArgs),
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,6 +99,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Discretize(args) => discretize::run(&args),
         Command::Reduce(args) => reduce::run(&args),
         Command::Torso(cmd) => torso::run(&cmd),
+        // The full pilot's BDFT is its own command file; both take the same arguments.
+        Command::Bdft(args) if args.config == bdft::BdftConfig::Full => bdft_full::run(&args),
         Command::Bdft(args) => bdft::run(&args),
         Command::Build(args) => build::run(&args),
         Command::Sweep(args) => sweep::run(&args),
@@ -123,6 +108,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Puma(cmd) => puma::run(&cmd),
         Command::Sim(args) => sim::run(&args),
         Command::Bounce(args) => bounce::run(&args),
+        // Over a sampled population (`--sample`): its own command file, same arguments.
+        Command::Margin(args) if args.sample.is_some() => margin_population::run(&args),
         Command::Margin(args) => margin::run(&args),
         Command::Replay(args) => replay::run(&args),
     }

@@ -3,8 +3,17 @@ use anyhow::Result;
 use biopilot::lti::{self, TimeDomain};
 use serde_json::json;
 
-use super::output::{load_model, num, print_json};
-use super::ModelInfoArgs;
+use std::path::PathBuf;
+
+use super::output::{load_model, num, print_json, JsonFlag};
+
+#[derive(clap::Args, Debug)]
+pub struct ModelInfoArgs {
+    /// A biopilot-lti/1 JSON file
+    pub file: PathBuf,
+    #[command(flatten)]
+    pub json: JsonFlag,
+}
 
 pub fn run(args: &ModelInfoArgs) -> Result<()> {
     let file = load_model(&args.file)?;

@@ -3,6 +3,7 @@ use std::path::Path;
 
 use anyhow::Result;
 use biopilot::model_file::ModelFile;
+use clap::Args;
 
 pub fn load_model(path: &Path) -> Result<ModelFile> {
     Ok(ModelFile::load(path)?)
@@ -25,4 +26,12 @@ pub fn num(x: f64) -> String {
     } else {
         format!("{x:.4e}")
     }
+}
+
+/// `--json`, flattened into the commands that print a result.
+#[derive(Args, Debug, Clone, Copy)]
+pub struct JsonFlag {
+    /// Print machine-readable JSON on stdout instead of text
+    #[arg(long)]
+    pub json: bool,
 }

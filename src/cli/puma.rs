@@ -6,8 +6,8 @@ use biopilot::vehicle::{self, LinearizeOptions, Params};
 use clap::{Args, Subcommand, ValueEnum};
 use serde_json::json;
 
+use super::output::JsonFlag;
 use super::output::{num, print_json};
-use super::JsonFlag;
 
 #[derive(Subcommand, Debug)]
 pub enum PumaCommand {

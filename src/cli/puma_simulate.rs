@@ -6,11 +6,11 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use biopilot::node::params::merge_specs;
-use biopilot::node::ros_args::parse_value;
-use biopilot::vehicle_node::app::core_config;
-use biopilot::vehicle_node::core::{InceptorSample, VehicleCore};
-use biopilot::vehicle_node::params::{validate, SPECS};
+use biopilot::puma_node::app::core_config;
+use biopilot::puma_node::params::{validate, SPECS};
+use biopilot::ros::params::merge_specs;
+use biopilot::ros::ros_args::parse_value;
+use biopilot::vehicle::core::{InceptorSample, VehicleCore};
 use clap::Args;
 
 #[derive(Args, Debug)]
@@ -72,7 +72,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         overrides.push((k.to_string(), parse_value(v, k)?));
     }
     let files = match &a.params_file {
-        Some(f) => vec![biopilot::node::params_yaml::load(f, "/puma").map_err(anyhow::Error::msg)?],
+        Some(f) => vec![biopilot::ros::params_yaml::load(f, "/puma").map_err(anyhow::Error::msg)?],
         None => vec![],
     };
     let values = merge_specs(SPECS, &files, &overrides)?;

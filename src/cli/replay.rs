@@ -7,11 +7,11 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context as _, Result};
-use biopilot::node::dds_setup::{publisher, start_node, subscription};
-use biopilot::node::mcap_read::{read_topic, topics};
-use biopilot::node::messages::{AccelStamped, InceptorDeflection};
-use biopilot::node::params::Reliability;
-use biopilot::node::qos;
+use biopilot::ros::dds_setup::{publisher, start_node, subscription};
+use biopilot::ros::mcap_read::{read_topic, topics};
+use biopilot::ros::messages::{AccelStamped, InceptorDeflection};
+use biopilot::ros::params::Reliability;
+use biopilot::ros::qos;
 use clap::Args;
 use futures::StreamExt;
 use serde_json::json;

@@ -3,12 +3,12 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use biopilot::closed_loop::gearing_ramp::AXES;
 use biopilot::closed_loop::{self, GearingRamp, Hold, LoopSettings, Scenario, TrimmedVehicle};
 use biopilot::model_file::write_atomic;
 use biopilot::plot::panels_plot;
+use biopilot::vehicle::excitation::{Excitation, Kind};
+use biopilot::vehicle::gearing_ramp::AXES;
 use biopilot::vehicle::Params;
-use biopilot::vehicle_node::excitation::{Excitation, Kind};
 use clap::Args;
 use serde_json::json;
 
@@ -33,7 +33,7 @@ pub struct SimArgs {
     #[arg(long, default_value = "collective")]
     pub gearing_ramp_axis: String,
     /// Low-bandwidth attitude and vertical-speed hold (a voluntary pilot keeping the hover;
-    /// `closed_loop::hold`, `puma_node` hold.*)
+    /// `vehicle::hold`, `puma_node` hold.*)
     #[arg(long)]
     pub hold: bool,
     /// Hold gains PITCH,ROLL,VZ (rad/rad, rad/rad, rad per m/s); default the ASSUMED ones

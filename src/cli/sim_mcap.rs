@@ -7,14 +7,14 @@ use std::path::Path;
 
 use anyhow::{anyhow, Result};
 use biopilot::closed_loop::TimeHistory;
-use biopilot::node::media::{Media, MediaConfig, Tap};
-use biopilot::node::messages::{
+use biopilot::puma_node::io::{gearing_changed, gearing_message};
+use biopilot::ros::media::{Media, MediaConfig, Tap};
+use biopilot::ros::messages::{
     Accel, AccelStamped, Float64MultiArray, Header, InceptorDeflection, Time, Vector3,
 };
-use biopilot::node::named_messages::Gearing;
-use biopilot::node::params::Reliability;
-use biopilot::node::qos;
-use biopilot::vehicle_node::io::{gearing_changed, gearing_message};
+use biopilot::ros::named_messages::Gearing;
+use biopilot::ros::params::Reliability;
+use biopilot::ros::qos;
 
 /// Writes the run; returns the number of messages.
 pub fn write(path: &Path, run: &TimeHistory, pilot: &str, every: usize) -> Result<u64> {

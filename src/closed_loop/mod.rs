@@ -7,8 +7,6 @@
 //! eigenvalue continuation; `population`: the same over a sampled pilot population). See
 //! docs/closed_loop.md.
 pub mod error;
-pub mod gearing_ramp;
-pub mod hold;
 pub mod linear;
 pub mod loop_model;
 pub mod mimo;
@@ -22,9 +20,11 @@ pub mod scenario;
 pub mod sim;
 pub mod verdict;
 
+/// The gearing ramp and the hover hold act on the vehicle's inputs, so they live with the
+/// vehicle's stepping core (`vehicle::core`); re-exported here where the loop uses them.
+pub use crate::vehicle::gearing_ramp::GearingRamp;
+pub use crate::vehicle::hold::Hold;
 pub use error::{ClosedLoopError, Result};
-pub use gearing_ramp::GearingRamp;
-pub use hold::Hold;
 pub use linear::{
     axis_loop, axis_margin, closed_loop, track_mode, AxisMargin, Gearing, LocusPoint,
 };
@@ -48,5 +48,5 @@ pub fn default_vehicle() -> Result<crate::model_file::ModelFile> {
 
 /// The default pilot: the model `pilot_node` embeds (follows it when it is replaced).
 pub fn default_pilot() -> crate::model_file::ModelFile {
-    crate::node::default_model::load()
+    crate::pilot::default_model::load()
 }

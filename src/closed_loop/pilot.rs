@@ -7,8 +7,8 @@
 //! vehicle's inputs (`collective`, `cyclic_longitudinal`, `cyclic_lateral`, `pedals`, rad).
 //! A port naming anything else is an error, so a model built for other conventions is
 //! rejected rather than silently disconnected.
+use crate::lti::at_step::at_step;
 use crate::lti::StateSpace;
-use crate::node::discretize_model::at_step;
 
 use super::error::{ClosedLoopError, Result};
 

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::str::FromStr;
 
 use crate::lti::StateSpace;
-use crate::vehicle_node::excitation::{Excitation, Kind};
+use crate::vehicle::excitation::{Excitation, Kind};
 
 use super::error::{ClosedLoopError, Result};
 use super::sim::{ClosedLoop, LoopSettings, Sample, TrimmedVehicle};

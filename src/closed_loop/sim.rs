@@ -20,7 +20,7 @@
 //! 4. x_p,k+1 = A x_p,k + B y_k.
 //!
 //! The start is `puma_node`'s: its trim, its static elastic deflection and its trim
-//! reference (`vehicle_node::core::VehicleCore::new`).
+//! reference (`vehicle::core::VehicleCore::new`).
 //!
 //! This is the sampled-data loop whose linearization is the ZOH pilot in feedback with the
 //! vehicle sampled at dt; `super::linear` analyses its continuous counterpart.
@@ -29,9 +29,9 @@ use crate::vehicle::layout::P;
 use crate::vehicle::{Inceptors, Model, Params, Rk4, Trim};
 
 use super::error::{ClosedLoopError, Result};
-use super::gearing_ramp::GearingRamp;
-use super::hold::{self, Hold};
 use super::pilot::DiscretePilot;
+use crate::vehicle::gearing_ramp::GearingRamp;
+use crate::vehicle::hold::{self, Hold};
 
 /// ASSUMED inceptor travel about the hover trim position, rad (symmetric). Collective: half
 /// of the cockpit's 24 deg lever range (data/cockpit/heliflight_r_like.csv, trim at 50 %);
@@ -158,8 +158,8 @@ impl TrimmedVehicle {
     /// = revolution mean of the outputs with the airframe held). The rates' reference is
     /// their trim value (the airframe is held in that mean).
     pub fn new(mut params: Params, speed_kt: f64) -> Result<Self> {
-        use crate::vehicle_node::core::{CoreConfig, VehicleCore};
-        use crate::vehicle_node::excitation::Excitation;
+        use crate::vehicle::core::{CoreConfig, VehicleCore};
+        use crate::vehicle::excitation::Excitation;
         params.gearing = [1.0; 4];
         let core = VehicleCore::new(CoreConfig {
             speed_kt,

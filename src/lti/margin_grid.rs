@@ -1,4 +1,4 @@
-//! Crossover search on a model for [`super::margins::model_loop_margins`]: a log grid that
+//! Crossover search on a model for [`model_loop_margins`]: a log grid that
 //! covers the dynamics, then refinement of each bracketed crossover on the model.
 //!
 //! Grid ends: a decade beyond the slowest and fastest pole (a discrete model stops at
@@ -13,9 +13,25 @@ use faer::c64;
 
 use super::error::{LtiError, Result};
 use super::freq_response::FrfEvaluator;
-use super::margins::{find_brackets, wrap180, Crossing, Kind, LoopSign, MarginGrid};
+use super::margins::{
+    find_brackets, summarize, wrap180, Crossing, Kind, LoopMargins, LoopSign, MarginGrid,
+};
 use super::poles::poles;
 use super::state_space::StateSpace;
+
+/// Margins of the loop from input `input` to output `output` of `sys` (the loop transfer
+/// L = G[output, input]), evaluated on a grid chosen by `grid` and refined on the model.
+pub fn model_loop_margins(
+    sys: &StateSpace,
+    input: &str,
+    output: &str,
+    sign: LoopSign,
+    grid: &MarginGrid,
+) -> Result<LoopMargins> {
+    let siso = sys.select(&[input], &[output])?;
+    let crossings = model_crossings(&siso, sign, grid)?;
+    Ok(summarize(sign, &crossings))
+}
 
 /// Outward pushes of one grid end, in decades, before giving up.
 const MAX_EXTENSION_DECADES: f64 = 16.0;

@@ -27,15 +27,13 @@
 //! [`loop_margins`] finds crossovers between consecutive samples (strictly increasing
 //! frequencies) and interpolates linearly in log-frequency (phase unwrapped, log-magnitude).
 //! It assumes the samples are dense enough that the phase moves less than 180° between
-//! neighbours. [`model_loop_margins`] builds such a grid from the model and then refines each
+//! neighbours. [`super::margin_grid::model_loop_margins`] builds such a grid from the model and then refines each
 //! crossover on the model itself (see `margin_grid`).
 use faer::c64;
 use serde::{Deserialize, Serialize};
 
 use super::error::{LtiError, Result};
 use super::freq_response::unwrapped_phase_deg;
-use super::margin_grid;
-use super::state_space::StateSpace;
 
 /// How the loop is closed: 1 + L = 0 (`Negative`) or 1 - L = 0 (`Positive`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -121,21 +119,7 @@ pub fn loop_margins(freqs_hz: &[f64], l: &[c64], sign: LoopSign) -> Result<LoopM
     Ok(summarize(sign, &crossings))
 }
 
-/// Margins of the loop from input `input` to output `output` of `sys` (the loop transfer
-/// L = G[output, input]), evaluated on a grid chosen by `grid` and refined on the model.
-pub fn model_loop_margins(
-    sys: &StateSpace,
-    input: &str,
-    output: &str,
-    sign: LoopSign,
-    grid: &MarginGrid,
-) -> Result<LoopMargins> {
-    let siso = sys.select(&[input], &[output])?;
-    let crossings = margin_grid::model_crossings(&siso, sign, grid)?;
-    Ok(summarize(sign, &crossings))
-}
-
-/// Frequency grid for [`model_loop_margins`]. Unset ends are chosen from the poles and
+/// Frequency grid for [`super::margin_grid::model_loop_margins`]. Unset ends are chosen from the poles and
 /// extended until the response is asymptotic (power law) with no crossover beyond.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MarginGrid {

@@ -13,9 +13,6 @@ use super::poles::{is_stable, poles, stability_abscissa};
 use super::port::Port;
 use super::state_space::StateSpace;
 
-pub use super::balanced::{balanced_truncation, balanced_truncation_split};
-pub use super::modal::{modal_truncation, modal_truncation_with, StaticCorrection};
-
 /// How the reduced order is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub enum OrderSelection {

@@ -3,6 +3,7 @@
 pub mod arm;
 pub mod arms;
 pub mod coupled;
+pub mod default_model;
 pub mod inceptor;
 pub mod muscle;
 pub mod torso;

@@ -7,10 +7,14 @@
 pub mod airfoil;
 pub mod airframe;
 pub mod controls;
+pub mod core;
 pub mod derivatives;
 pub mod dynamics;
 pub mod error;
+pub mod excitation;
 pub mod fuselage;
+pub mod gearing_ramp;
+pub mod hold;
 pub mod inflow;
 pub mod integrator;
 pub mod layout;

@@ -6,7 +6,7 @@ pilot_node reads it reliably. `kill -9` of the node used to leave its reader mat
 the ~50 s DDS lease that RustDDS 0.15.1 announces (not configurable): the writer's history
 filled with samples the dead reader never acknowledged and the writer stalled.
 
-pilot_node now announces its participant's death (node::crash_notice): its guardian process
+pilot_node now announces its participant's death (ros::crash_notice): its guardian process
 sends the SPDP dispose when the node dies, and a restarted node sends it for its previous
 participant if the guardian died too. The node runs in lockstep, so that every sample it takes is answered. Checks, each after
 `kill -9`:

@@ -19,6 +19,7 @@
 use faer::Mat;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
+pub use super::coupling::Coupling;
 use super::error::{CoupledError, Result};
 use super::subject::{config_for_subject, torso_for_subject};
 use crate::lti::{from_second_order, Kinematic, Port, SecondOrderOutput, StateSpace};
@@ -27,29 +28,6 @@ use crate::pilot::arms::bdft::base_inputs;
 use crate::pilot::arms::{limb_model, shoulder_model, ArmsConfig};
 use crate::pilot::muscle::Task;
 use crate::pilot::torso::{CmsModel, Seat};
-
-/// How the arms act on the torso.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Coupling {
-    /// Arm reactions at the shoulders load the torso (arm masses not lumped).
-    TwoWay,
-    /// Torso (arm masses lumped on T1..T10) drives the arms; no reaction.
-    OneWay,
-}
-
-impl std::str::FromStr for Coupling {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "two-way" => Ok(Coupling::TwoWay),
-            "one-way" => Ok(Coupling::OneWay),
-            _ => Err(format!(
-                "unknown coupling '{s}': expected two-way or one-way"
-            )),
-        }
-    }
-}
 
 /// Operating point and modelling switches of the full pilot.
 #[derive(Debug, Clone, Copy, PartialEq)]

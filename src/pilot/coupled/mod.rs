@@ -6,11 +6,13 @@
 //! `cyclic_lateral` [rad]. See docs/pilot.md.
 pub mod assembly;
 pub mod build;
+pub mod coupling;
 pub mod error;
 pub mod subject;
 pub mod sweep;
 
-pub use assembly::{pilot_model, Coupling, FullPilot, PilotOptions};
+pub use assembly::{pilot_model, FullPilot, PilotOptions};
 pub use build::{build_reduced, BuildOptions, BuiltModel, ChannelError};
+pub use coupling::Coupling;
 pub use error::{CoupledError, Result};
 pub use subject::{config_for_subject, scaled_torso_data, torso_for_subject, SubjectScales};

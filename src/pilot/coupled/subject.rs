@@ -30,7 +30,7 @@ use crate::pilot::torso::{
     self, ArmMasses, CmsModel, Seat, Support, SupportParams, TorsoData, TorsoModel, Variant,
 };
 
-use super::assembly::Coupling;
+use super::coupling::Coupling;
 use super::error::{CoupledError, Result};
 
 /// Scale factors of a subject relative to the calibrated reference.
