@@ -1,6 +1,7 @@
 //! Start-up and shutdown of `puma_node`: arguments, parameters, trim, step
-//! thread, DDS entities, signals. Mirrors `pilot_node::app` (pilot_node) and reuses
-//! its command line, parameter-file, QoS, message and timing modules.
+//! thread, DDS entities, signals. Mirrors `pilot_node::app` and uses the shared command
+//! line, parameter-file, QoS, message and start-up modules of `crate::ros` and the timing
+//! of `crate::runtime`.
 use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
 use std::sync::Arc;
 use std::time::Duration;

@@ -1,5 +1,5 @@
 //! `puma_node`'s ROS parameters: declarations with defaults, merged and read by
-//! the shared machinery of `pilot_node::params` (files then `-p`, unknown names are
+//! the shared machinery of `ros::params` (files then `-p`, unknown names are
 //! errors), validated into [`PumaParams`]. Values are fixed after start-up.
 use std::collections::BTreeMap;
 
