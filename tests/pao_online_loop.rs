@@ -20,7 +20,7 @@ const DT: f64 = 1e-3;
 /// `seconds` of the lockstep loop at collective gearing `g`; the tap samples.
 fn lockstep(g: f64, seconds: f64, dither: &Dither) -> Vec<TapSample> {
     let pilot = default_pilot().model;
-    let d = discretize_model::at_step(&pilot, DT).unwrap();
+    let d = at_step::at_step(&pilot, DT).unwrap();
     let mut p = PilotCore::new(
         &d,
         PilotConfig {

@@ -17,7 +17,7 @@ use super::io::{input_task, OutputTask};
 use super::lockstep_io::lockstep_task;
 use super::pao_live::{self, ModelMargins, Monitor, OnlineMargins, PaoState};
 use super::pao_monitor::Levels;
-use super::params::{self, Mode, NodeParams, Reliability};
+use super::params::{self, Mode, NodeParams};
 use super::runtime_params::{self, SharedLevels, SharedLimits};
 use super::step::{CoreConfig, PilotCore, ACCEL_CHANNELS, INCEPTOR_OUTPUTS};
 use super::step_loop::{configure_thread, EventFd, SharedStats, StepLoop};

@@ -24,7 +24,6 @@ use crate::ros::messages::{
 use crate::ros::note;
 use crate::ros::sim_clock::StampClock;
 use crate::runtime::timing;
-use crate::signal::input_hold::Stamped;
 
 /// The stamp and channels of an acceleration message.
 pub fn accel_sample(msg: &AccelStamped) -> (i64, [f64; 6]) {
