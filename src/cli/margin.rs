@@ -47,9 +47,6 @@ pub struct MarginArgs {
     /// Collective setting (0-1) of the sampled pilots
     #[arg(long, default_value_t = 0.5)]
     pub collective: f64,
-    /// Trunk support of the sampled pilots
-    #[arg(long, value_enum, default_value_t = super::seat::SeatArg::Cockpit)]
-    pub seat: super::seat::SeatArg,
     /// Worker threads for the population (default: available cores)
     #[arg(long)]
     pub jobs: Option<usize>,

@@ -45,7 +45,7 @@ pub fn run(a: &MarginArgs) -> Result<()> {
         seed: a.seed,
         task,
         collective: a.collective,
-        seat: a.seat.into(),
+        seat: a.pilot.seat.map(Into::into).unwrap_or_default(),
         gearing: g,
         analysis,
         threads,
