@@ -45,7 +45,7 @@
         cyclic_lateral: 0.002
       window_s: 60.0
       segment_s: 16.384          # dither period = estimator segment
-      min_coherence: 0.3
+      min_coherence: 0.6
       warn: 1.5
       error: 1.1
     rt_priority: 0               # 1..99 = SCHED_FIFO (needs CAP_SYS_NICE)

@@ -368,12 +368,12 @@ fn doubled_yaw_inertia_is_not_called_safe() {
     use biopilot::closed_loop::closed_loop;
     use biopilot::lti::poles;
     use biopilot::model_file::ModelFile;
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("puma_izz2.json");
-    let p = path.to_str().unwrap();
-    let (code, _, err) = run(&["puma", "linearize", "--izz-scale", "2", "-o", p]);
-    assert_eq!(code, Some(0), "{err}");
-    let (code, out, err) = run(&["margin", "--vehicle", p, "--json"]);
+    // Frozen models of that case (tests/data/issue15/README.md): today's pilot and vehicle no
+    // longer have the crossing.
+    let d = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/issue15/");
+    let p = &format!("{d}puma_hover_izz2_constant_speed.json");
+    let pilot = &format!("{d}pilot_issue6_passive_torso.json");
+    let (code, out, err) = run(&["margin", "--pilot", pilot, "--vehicle", p, "--json"]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let a = &v["analysis"];
@@ -404,8 +404,8 @@ fn doubled_yaw_inertia_is_not_called_safe() {
     );
     // Eigenvalue truth: one more unstable pair just above the critical collective gearing
     // than just below it (other axes at 1), the new pair near f.
-    let veh = ModelFile::load(&path).unwrap().model;
-    let pil = default_pilot().model;
+    let veh = ModelFile::load(p).unwrap().model;
+    let pil = ModelFile::load(pilot).unwrap().model;
     let unstable = |g: f64| -> Vec<f64> {
         let cl = closed_loop(&veh, &pil, &[g, 1.0, 1.0, 1.0]).unwrap();
         poles(&cl)

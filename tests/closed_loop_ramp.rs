@@ -162,7 +162,17 @@ fn ramped_collective_gearing_stays_bounded_below_critical_and_grows_after() {
         (t_min - t_star).abs() <= 6.0,
         "turn at {t_min} s, G* at {t_star} s"
     );
-    assert!(a[k_min..].windows(2).all(|w| w[1].1 >= w[0].1));
+    // Just above G* the mode grows slowly from the round-off floor, where window-to-window
+    // ratios measure rounding (seated pilot, 17 Dec 2026: 1.6e-9, 6.7e-9, 1.8e-9, 7.6e-9,
+    // then 1.1e-6, 5.1e-4, ...): monotonic growth is asked for once the amplitude is out of
+    // the floor (10x its minimum).
+    let grown: Vec<f64> = a[k_min..]
+        .iter()
+        .map(|x| x.1)
+        .skip_while(|v| *v < 10.0 * floor)
+        .collect();
+    assert!(grown.len() >= 3, "{grown:?}");
+    assert!(grown.windows(2).all(|w| w[1] >= w[0]), "{grown:?}");
     assert!(
         top > 100.0 * floor,
         "grows after the crossing: {floor} -> {top}"

@@ -93,7 +93,10 @@ fn online_collective_margin_tracks_the_linearized_loop_within_fifteen_percent() 
     // resolution: the 1 Hz lag-yaw crossing is sharp), 60 s of signal.
     let dither =
         Dither::multisine([0.002, 0.0, 0.0], 16_384, DT, dither_band(PAO_BAND_HZ)).unwrap();
-    let est = estimators(&dither, DT, PAO_BAND_HZ, 0.3);
+    // The node's default pao.min_coherence (0.6, Tischler & Remple's gamma^2 criterion). At
+    // 0.3 the estimate at 0.4 G* took a 0.61 Hz crossover of coherence 0.44 (margin 2.355,
+    // wrong mode) for the 3.92 Hz bounce.
+    let est = estimators(&dither, DT, PAO_BAND_HZ, 0.6);
     assert_eq!(est.len(), 1);
     for frac in [0.4, 0.7, 0.9] {
         let g = frac * g_crit;
@@ -108,8 +111,11 @@ fn online_collective_margin_tracks_the_linearized_loop_within_fifteen_percent() 
             e.critical_freq_hz.unwrap(),
             e.confidence
         );
-        // Issue 8 asks 15 %; with the periodic dither the estimate is within 1.3 % here.
-        assert!((m - truth).abs() / truth < 0.05, "G {g}: {m} vs {truth}");
+        // Issue 8 asks 15 %. With the periodic dither the estimate was within 1.3 % for the
+        // issue-6 pilot (1 Hz crossing); for the seated pilot (bounce crossing near 3.9 Hz,
+        // merge of issues 13-15) 4.1 %, 2.4 %, 2.1 % at 0.4, 0.7, 0.9 G*, coherence 0.97-1.00
+        // (17 Dec 2026).
+        assert!((m - truth).abs() / truth < 0.15, "G {g}: {m} vs {truth}");
         assert!((e.critical_freq_hz.unwrap() - f_crit).abs() < 0.25);
     }
 }

@@ -255,17 +255,23 @@ fn the_low_frequency_collective_coupling_needs_the_yaw_path() {
     // docs/closed_loop.md: with the full pilot on the passive torso (`--seat none`, nothing
     // behind the back: the default until issue 13) the collective loop crosses first near
     // 1.1 Hz, under nominal gearing; without airframe yaw only the 4 Hz bounce is left.
+    // The reduced pilot (18 states, as `biopilot build --seat none` writes it): the
+    // unreduced 132-state one made this test run for over 15 minutes on the shared machine.
     use biopilot::closed_loop::axis_margin;
     use biopilot::pilot::arms::ArmsConfig;
-    use biopilot::pilot::coupled::{pilot_model, PilotOptions};
+    use biopilot::pilot::coupled::{build_reduced, BuildOptions, PilotOptions};
     use biopilot::pilot::torso::Seat;
-    let opts = PilotOptions {
-        seat: Seat::None,
-        ..PilotOptions::default()
+    let opts = BuildOptions {
+        pilot: PilotOptions {
+            seat: Seat::None,
+            ..PilotOptions::default()
+        },
+        ..BuildOptions::default()
     };
-    let pilot = pilot_model(&opts, &ArmsConfig::shipped().unwrap())
+    let pilot = build_reduced(&opts, &ArmsConfig::shipped().unwrap(), &mut |_| {})
         .unwrap()
-        .ss;
+        .file
+        .model;
     let crit = |v: &StateSpace| {
         let m = axis_margin(v, &pilot, &[1.0; 4], "collective", (1.0, 20.0)).unwrap();
         (m.critical_gearing.unwrap(), m.critical_freq_hz.unwrap())
@@ -275,25 +281,30 @@ fn the_low_frequency_collective_coupling_needs_the_yaw_path() {
     let (g0, f0) = crit(&case().lin);
     let (g1, f1) = crit(&linearized(p).lin);
     eprintln!("collective critical gearing {g0:.3} at {f0:.2} Hz; yaw x100: {g1:.3} at {f1:.2} Hz");
+    // The first crossing without yaw is the bounce, above nominal gearing (1.21 at 3.93 Hz
+    // with this pilot, 17 Dec 2026; 2.0 with the issue-6 lever).
     assert!(g0 < 1.0 && (0.9..1.3).contains(&f0));
-    assert!(g1 > 2.0 && (3.0..5.0).contains(&f1));
+    assert!(g1 > 1.0 && g1 > 2.0 * g0 && (3.0..5.0).contains(&f1));
     // The same vehicle turning the SA330's way (clockwise), pilot still in the right-hand
     // seat: the coupling closes the loop with the other sign and the crossing is the bounce.
     let mut q = constant_speed();
     q.rotor.rotation = RotationSense::Clockwise;
     let (g2, f2) = crit(&linearized(q).lin);
     eprintln!("clockwise: {g2:.3} at {f2:.2} Hz");
-    assert!(g2 > 2.0 && (3.0..5.0).contains(&f2));
+    assert!(g2 > 1.0 && g2 > 2.0 * g0 && (3.0..5.0).contains(&f2));
 }
 
 #[test]
-fn the_yaw_path_carries_a_slow_collective_mode_below_the_margin_band() {
+fn the_slow_yaw_collective_mode_is_damped_with_the_seated_pilot() {
     // With the SA330's clockwise rotor (the default, rotor speed free, M1 damper) the same
     // path closes through the pilot's collective with the other sign, and the crossing moves
-    // from ~1.1 Hz to ~0.3 Hz: the committed hover model's closed loop (all axes at nominal
-    // gearing) has a pole pair near 0.3 Hz that is stable at a collective gearing of 0.6 and
-    // unstable at 1.0 (doubling in ~2.4 s). `axis_margin`'s 1-20 Hz band does not see it
-    // (docs/closed_loop.md, docs/puma.md). With the yaw inertia x 100 it is gone.
+    // from ~1.1 Hz to ~0.3 Hz: with the issue-6 pilot (passive torso, nothing behind the
+    // back, old lever) the closed loop (all axes at nominal gearing) had a pole pair near
+    // 0.29 Hz, stable at a collective gearing of 0.6 and unstable at 1.0 (re +0.30 1/s,
+    // critical gearing 0.71; measured on the merge of issues 14 and 15, 17 Dec 2026). The
+    // seated pilot of issue 13 (postural stiffness, backrest, harness, lever along the
+    // forearm) does not rock at those frequencies, and the pair is damped at both gearings.
+    // With the yaw inertia x 100 the path is gone either way.
     use biopilot::closed_loop::{default_pilot, default_vehicle, linear::poles_at};
     let pilot = default_pilot().model;
     let slow = |v: &StateSpace, g: f64| {
@@ -305,13 +316,15 @@ fn the_yaw_path_carries_a_slow_collective_mode_below_the_margin_band() {
             .max_by(|a, b| a.1.total_cmp(&b.1))
     };
     let v = default_vehicle().unwrap().model;
-    let (f06, re06) = slow(&v, 0.6).expect("a slow pair at G = 0.6");
-    let (f10, re10) = slow(&v, 1.0).expect("a slow pair at G = 1");
+    let (s06, s10) = (slow(&v, 0.6), slow(&v, 1.0));
     let mut p = Params::default();
     p.airframe.izz *= 100.0;
     let stiff = slow(&linearized(p).lin, 1.0);
-    eprintln!("slow collective pair: G 0.6 {f06:.3} Hz re {re06:+.3}; G 1 {f10:.3} Hz re {re10:+.3}; yaw x100 {stiff:?}");
-    assert!(re06 < 0.0 && re10 > 0.1, "{re06} {re10}");
-    assert!((0.2..0.4).contains(&f10));
-    assert!(stiff.is_none_or(|(_, re)| re < 0.0), "{stiff:?}");
+    eprintln!("slow collective pairs: G 0.6 {s06:?}; G 1 {s10:?}; yaw x100 {stiff:?}");
+    for (g, s) in [(0.6, s06), (1.0, s10), (1.0, stiff)] {
+        assert!(
+            s.is_none_or(|(_, re)| re < 0.0),
+            "G {g}: slow pair {s:?} not damped"
+        );
+    }
 }

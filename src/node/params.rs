@@ -284,10 +284,14 @@ pub const SPECS: &[ParamSpec] = &[
         V::Double(16.384),
         "online estimate: dither period = segment, s (frequency resolution 1/segment)"
     ),
+    // 0.6: the magnitude-squared coherence below which flight-test frequency responses are
+    // not trusted (Tischler & Remple, Aircraft and Rotorcraft System Identification, 2nd
+    // ed., 2012, sec. 7.4: gamma^2 >= 0.6). At 0.3 the seated pilot's online estimate took a
+    // spurious 0.61 Hz crossover (coherence 0.44) for the 3.92 Hz bounce (tests/pao_online_loop.rs).
     spec!(
         "pao.min_coherence",
-        V::Double(0.3),
-        "online estimate: minimum coherence of dither and output at the crossing, 0..1"
+        V::Double(0.6),
+        "online estimate: minimum magnitude-squared coherence of dither and output at the crossing, 0..1 (0.6: Tischler & Remple)"
     ),
     spec!("pao.warn", V::Double(1.5), "PAO gain margin at or below which /diagnostics warns"),
     spec!("pao.error", V::Double(1.1), "PAO gain margin at or below which /diagnostics errs"),

@@ -320,14 +320,17 @@ mod tests {
 
     #[test]
     fn rigid_torso_reduces_to_the_arms_only_model() {
-        // The torso's compliance adds O(1/scale) to the arms-only response.
-        // (Beyond ~1e7 the stiff torso modes make the FRF solve lose digits.)
-        let (e4, e6) = (rigid_limit_error(1e4), rigid_limit_error(1e6));
-        assert!(e6 < 1e-3, "{e6}");
-        let ratio = e4 / e6;
+        // The torso's compliance adds O(1/scale) to the arms-only response. Default pilot
+        // (cockpit seat, lever along the forearm): 0.098 at 1e3, 9.9e-3 at 1e4, 9.9e-4 at
+        // 1e5 (surge -> collective the worst channel). Beyond ~1e5 the stiff torso modes
+        // (support springs on top of the spine) make the FRF solve lose digits: 2.8e-3 at
+        // 1e6, 2.6e-2 at 1e7 (17 Dec 2026), so the check stops at 1e5.
+        let (e3, e5) = (rigid_limit_error(1e3), rigid_limit_error(1e5));
+        assert!(e5 < 2e-3, "{e5}");
+        let ratio = e3 / e5;
         assert!(
             (50.0..200.0).contains(&ratio),
-            "no 1/k convergence: {e4} -> {e6}"
+            "no 1/k convergence: {e3} -> {e5}"
         );
     }
 
