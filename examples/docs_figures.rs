@@ -215,7 +215,7 @@ fn markdown(f: &Value) -> String {
 fn main() -> Result<()> {
     let check = std::env::args().any(|a| a == "--check");
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let pilot = biopilot::node::default_model::load();
+    let pilot = biopilot::pilot::default_model::load();
     let mayo = ModelFile::load(root.join("models/pilot-default-mayo1989.json"))?;
     let vehicle = closed_loop::default_vehicle()?;
     let figures = json!({

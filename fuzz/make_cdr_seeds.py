@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the seed corpus of the `cdr_input` fuzz target: streams of DDS payloads as the
 nodes receive them, serialized by Cyclone DDS (XCDR1, what rmw_cyclonedds sends).
-Layout (biopilot::node::untrusted::cdr_input): one byte picking the subscription
+Layout (biopilot::untrusted::cdr_input): one byte picking the subscription
 (0 accel, 1 inceptors, 2 gearing, 3 reset), then per payload a 2-byte little-endian
 length and the payload (representation identifier, options, CDR).
 Run: .venv/bin/python fuzz/make_cdr_seeds.py"""
