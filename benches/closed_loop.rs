@@ -5,6 +5,8 @@
 //! `models/pilot-default.json`), the previous 3-state Mayo 1989 default (labelled
 //! comparison, `models/pilot-default-mayo1989.json`) and the arms-only musculoskeletal
 //! pilot (PT task).
+//! `_reference`: the default pilot with the pre-issue-20 vehicle step
+//! (`Model::reference_step`), for before/after in the same run.
 //! Real-time factor = 1 ms / (wall time per step).
 use std::hint::black_box;
 
@@ -26,21 +28,28 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("closed_loop_step_1ms");
     let default = default_pilot().model;
     let default_name = format!("default_pilot_{}_states", default.n_states());
-    for (name, pilot) in [
-        (default_name.as_str(), default),
-        ("mayo1989_3_states", mayo),
-        ("arms_pt", arms),
+    let default_reference = format!("{default_name}_reference");
+    for (name, pilot, reference) in [
+        (default_reference.as_str(), default.clone(), true),
+        (default_name.as_str(), default, false),
+        ("mayo1989_3_states", mayo, false),
+        ("arms_pt", arms, false),
     ] {
         let st = LoopSettings {
             gearing: [0.8; 4],
             ..Default::default()
         };
         g.bench_function(BenchmarkId::from_parameter(name), |b| {
-            let mut cl = ClosedLoop::new(&tv, &pilot, st.clone()).unwrap();
+            let fresh = || {
+                let mut cl = ClosedLoop::new(&tv, &pilot, st.clone()).unwrap();
+                cl.vehicle_model_mut().reference_step = reference;
+                cl
+            };
+            let mut cl = fresh();
             b.iter(|| {
                 // Restart after 2 s so the free hover stays near trim.
                 if cl.time() > 2.0 {
-                    cl = ClosedLoop::new(&tv, &pilot, st.clone()).unwrap();
+                    cl = fresh();
                 }
                 let s = cl.step(sc.disturbance(cl.time())).unwrap();
                 black_box(s);

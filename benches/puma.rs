@@ -4,6 +4,8 @@
 //! design case with the rotor speed held (`drive.enabled = false`: the constant-speed
 //! step of before issue 14, 22 unknowns instead of 24, no drive or governor states)
 //! against the new step with the rotor-speed, drive-train and governor states.
+//! Cases marked `_reference` run the pre-issue-20 step (`Model::reference_step`), for
+//! before/after in the same run.
 //! Real-time factor = step / (wall time per step); the cost of a step does not
 //! depend on its length, so the factor at another step h is (h / 1 ms) x that at 1 ms.
 use std::hint::black_box;
@@ -11,7 +13,12 @@ use std::hint::black_box;
 use biopilot::vehicle::*;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
-fn setup_with(elements: usize, modes: bool, drive: bool) -> (Model, Rk4, Vec<f64>) {
+fn setup_with(
+    elements: usize,
+    modes: bool,
+    drive: bool,
+    reference: bool,
+) -> (Model, Rk4, Vec<f64>) {
     let mut p = Params::default();
     p.drive.enabled = drive;
     p.rotor.elements = elements;
@@ -21,24 +28,28 @@ fn setup_with(elements: usize, modes: bool, drive: bool) -> (Model, Rk4, Vec<f64
     let t = trim(0.0, &p).expect("hover trim");
     let mut m = Model::new(p).unwrap();
     m.trim = t.controls;
+    m.reference_step = reference;
     let n = m.layout().len;
     (m, Rk4::new(n), t.state)
 }
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("puma_step_1ms");
-    for (elements, modes, drive) in [
-        (10, true, true),
-        (10, true, false),
-        (15, true, true),
-        (20, true, true),
-        (10, false, true),
+    for (elements, modes, drive, reference) in [
+        (10, true, true, true),
+        (10, true, true, false),
+        (10, true, false, true),
+        (10, true, false, false),
+        (15, true, true, false),
+        (20, true, true, false),
+        (10, false, true, false),
     ] {
-        let (mut m, mut rk, x0) = setup_with(elements, modes, drive);
+        let (mut m, mut rk, x0) = setup_with(elements, modes, drive, reference);
         let id = format!(
-            "{elements}el_{}modes{}",
+            "{elements}el_{}modes{}{}",
             if modes { 8 } else { 0 },
-            if drive { "" } else { "_constant_speed" }
+            if drive { "" } else { "_constant_speed" },
+            if reference { "_reference" } else { "" }
         );
         g.bench_function(BenchmarkId::from_parameter(id), |b| {
             let mut x = x0.clone();

@@ -288,6 +288,11 @@ impl ClosedLoop {
     pub fn vehicle_model(&self) -> &Model {
         &self.model
     }
+    /// Mutable access for the before/after benchmark (`Model::reference_step`).
+    #[doc(hidden)]
+    pub fn vehicle_model_mut(&mut self) -> &mut Model {
+        &mut self.model
+    }
 
     /// One step with the disturbance `d` (inceptor-equivalent, rad, per vehicle input).
     /// Allocation-free. Returns the sample at the start of the step.

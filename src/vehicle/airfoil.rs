@@ -38,6 +38,42 @@ impl Airfoil {
         (self.cl(wrap(alpha_lift)), self.cdrag(wrap(alpha_drag)))
     }
 
+    /// `coefficients` without evaluating the flat-plate branch below stall (where its
+    /// blend weight is 0) nor the attached branch beyond the blend (weight 1): the same
+    /// values, without the two sines per call in the attached range (issue 20).
+    #[inline]
+    pub fn coefficients_fast(&self, alpha_lift: f64, alpha_drag: f64) -> (f64, f64) {
+        (
+            self.cl_fast(wrap(alpha_lift)),
+            self.cdrag_fast(wrap(alpha_drag)),
+        )
+    }
+
+    #[inline]
+    fn cl_fast(&self, a: f64) -> f64 {
+        let w = self.weight(a);
+        if w == 0.0 {
+            self.lift_slope * a.clamp(-self.stall, self.stall)
+        } else if w == 1.0 {
+            1.1 * (2.0 * a).sin()
+        } else {
+            self.cl(a)
+        }
+    }
+
+    #[inline]
+    fn cdrag_fast(&self, a: f64) -> f64 {
+        let w = self.weight(a);
+        if w == 0.0 {
+            let ac = a.clamp(-self.stall, self.stall);
+            self.cd[0] + self.cd[1] * ac + self.cd[2] * ac * ac
+        } else if w == 1.0 {
+            self.cd[0] + 1.8 * a.sin().powi(2)
+        } else {
+            self.cdrag(a)
+        }
+    }
+
     fn weight(&self, a: f64) -> f64 {
         ((a.abs() - self.stall) / BLEND).clamp(0.0, 1.0)
     }

@@ -13,7 +13,7 @@
 //! the generalized forces of the loads at hub and tail rotor. The hub's elastic
 //! translation enters positions and velocities; its elastic rotation enters
 //! rates only (small-rotation assumption).
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 
 use super::airfoil::Airfoil;
@@ -23,8 +23,10 @@ use super::error::{Result, VehicleError};
 use super::inflow::{self, InflowInput};
 use super::layout::{Layout, P, PHI, POS, U};
 use super::params::{Params, G};
-use super::rotor::{blade_aero, flap_hinge, BladeAeroInput, BladeFrame, Stations, V3};
+use super::rotor::{blade_aero_fast, flap_hinge, BladeAeroInput, BladeFrame, Stations, V3};
 use super::{fuselage, scas, servo, tail_rotor};
+
+mod reference;
 
 /// Quantities computed alongside the state derivative.
 #[derive(Debug, Clone, Copy, Default)]
@@ -75,6 +77,14 @@ struct Workspace {
     sub_rhs: Vec<f64>,
     t: Vec<V3>,
     r: Vec<V3>,
+    /// The blades' hub inertia times the hub Jacobian columns (translation, rotation).
+    ht: Vec<V3>,
+    hr: Vec<V3>,
+    /// The structured solve's Schur complement (nf x nf), the blade rows' L^-1 C
+    /// (2 nf per blade) and their 2x2 Cholesky factors.
+    schur: Vec<f64>,
+    yc: Vec<f64>,
+    ld: Vec<[f64; 3]>,
 }
 
 /// The nonlinear vehicle: parameters, derived geometry and preallocated buffers.
@@ -102,7 +112,13 @@ pub struct Model {
     /// Multiplies the lag damper; > 1 only while trim settles the slow lag mode.
     pub lag_damper_scale: f64,
     ws: Workspace,
+    /// (sin, cos) of blade i's azimuth offset 2 pi i / N.
+    blade_offsets: Vec<(f64, f64)>,
     pub out: Outputs,
+    /// Evaluate with the pre-issue-20 (unoptimized) code instead: only for the
+    /// equivalence test and the before/after benchmarks. Same results to round-off.
+    #[doc(hidden)]
+    pub reference_step: bool,
 }
 
 fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
@@ -141,6 +157,78 @@ fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
     true
 }
 
+/// Solves M z = rhs in place for the coupled mass matrix (lower triangle of `ws.mass`),
+/// using its structure: the blades couple with the fixed unknowns (airframe, modes,
+/// drive) but not with each other, so M = [[F, C^T], [C, D]] with D block-diagonal (2x2
+/// per blade). Eliminating the blades first (Cholesky in the order blades, fixed) makes
+/// no fill-in: per blade D_i = L_i L_i^T and Y_i = L_i^-1 C_i, then the Schur complement
+/// F - sum Y_i^T Y_i (nf x nf) is factored densely. The same factorization as
+/// `cholesky_solve` of the permuted matrix; false where it is not positive definite.
+#[allow(clippy::needless_range_loop)]
+fn arrow_solve(ws: &mut Workspace, n_blades: usize) -> bool {
+    let (nf, n) = (ws.nf, ws.nz);
+    let a = &ws.mass;
+    let b = &mut ws.rhs;
+    let s = &mut ws.schur;
+    for i in 0..nf {
+        s[i * nf..i * nf + i + 1].copy_from_slice(&a[i * n..i * n + i + 1]);
+    }
+    for blade in 0..n_blades {
+        let r0 = nf + 2 * blade;
+        let (a00, a10, a11) = (
+            a[r0 * n + r0],
+            a[(r0 + 1) * n + r0],
+            a[(r0 + 1) * n + r0 + 1],
+        );
+        if a00.is_nan() || a00 <= 0.0 {
+            return false;
+        }
+        let l00 = a00.sqrt();
+        let l10 = a10 / l00;
+        let d11 = a11 - l10 * l10;
+        if d11.is_nan() || d11 <= 0.0 {
+            return false;
+        }
+        let l11 = d11.sqrt();
+        ws.ld[blade] = [l00, l10, l11];
+        let (y0, y1) = ws.yc[2 * nf * blade..2 * nf * (blade + 1)].split_at_mut(nf);
+        let (c0, c1) = (&a[r0 * n..r0 * n + nf], &a[(r0 + 1) * n..(r0 + 1) * n + nf]);
+        for c in 0..nf {
+            y0[c] = c0[c] / l00;
+            y1[c] = (c1[c] - l10 * y0[c]) / l11;
+        }
+        let b0 = b[r0] / l00;
+        let b1 = (b[r0 + 1] - l10 * b0) / l11;
+        b[r0] = b0;
+        b[r0 + 1] = b1;
+        for c1 in 0..nf {
+            let (u0, u1) = (y0[c1], y1[c1]);
+            let row = &mut s[c1 * nf..c1 * nf + c1 + 1];
+            for (c2, v) in row.iter_mut().enumerate() {
+                *v -= u0 * y0[c2] + u1 * y1[c2];
+            }
+            b[c1] -= u0 * b0 + u1 * b1;
+        }
+    }
+    if !cholesky_solve(s, nf, &mut b[..nf]) {
+        return false;
+    }
+    let (zf, zb) = b.split_at_mut(nf);
+    for blade in 0..n_blades {
+        let [l00, l10, l11] = ws.ld[blade];
+        let (y0, y1) = ws.yc[2 * nf * blade..2 * nf * (blade + 1)].split_at(nf);
+        let (mut w0, mut w1) = (zb[2 * blade], zb[2 * blade + 1]);
+        for c in 0..nf {
+            w0 -= y0[c] * zf[c];
+            w1 -= y1[c] * zf[c];
+        }
+        let z1 = w1 / l11;
+        zb[2 * blade + 1] = z1;
+        zb[2 * blade] = (w0 - l10 * z1) / l00;
+    }
+    true
+}
+
 impl Model {
     pub fn new(params: Params) -> Result<Self> {
         params.validate()?;
@@ -168,7 +256,15 @@ impl Model {
             sub_rhs: vec![0.0; nb],
             t: vec![V3::zeros(); nf + 2],
             r: vec![V3::zeros(); nf + 2],
+            ht: vec![V3::zeros(); nf],
+            hr: vec![V3::zeros(); nf],
+            schur: vec![0.0; nf * nf],
+            yc: vec![0.0; 2 * nf * layout.n_blades],
+            ld: vec![[0.0; 3]; layout.n_blades],
         };
+        let blade_offsets = (0..layout.n_blades)
+            .map(|i| (2.0 * PI * i as f64 / layout.n_blades as f64).sin_cos())
+            .collect();
         Ok(Model {
             params,
             layout,
@@ -182,7 +278,9 @@ impl Model {
             held_accel: [0.0; 6],
             lag_damper_scale: 1.0,
             ws,
+            blade_offsets,
             out: Outputs::default(),
+            reference_step: false,
         })
     }
 
@@ -241,6 +339,7 @@ impl Model {
 
     /// State derivative `dx` at time `t` for pilot inceptors `pilot`; fills `self.out`.
     /// Allocation-free. (Nothing depends on `t`: the rotor azimuth is a state.)
+    #[allow(clippy::needless_range_loop)]
     pub fn derivative(
         &mut self,
         _t: f64,
@@ -248,6 +347,9 @@ impl Model {
         pilot: &Inceptors,
         dx: &mut [f64],
     ) -> Result<()> {
+        if self.reference_step {
+            return self.derivative_reference(_t, x, pilot, dx);
+        }
         let l = self.layout;
         let drive_held = self.drive_held();
         let q_engine = self.engine_torque(x);
@@ -260,7 +362,14 @@ impl Model {
         let (c_r, c_e) = (nfa, nfa + 1); // drive columns (when enabled)
         let v = Vector3::new(x[U], x[U + 1], x[U + 2]);
         let w = Vector3::new(x[P], x[P + 1], x[P + 2]);
-        let g = self.gravity(x);
+        // Attitude sines and cosines, once (gravity here, the kinematics below).
+        let (sf, cf) = x[PHI].sin_cos();
+        let (sth, cth) = x[PHI + 1].sin_cos();
+        let g = if p.gravity {
+            G * Vector3::new(-sth, sf * cth, cf * cth)
+        } else {
+            V3::zeros()
+        };
         let rho = r.air_density;
         let aero = p.aerodynamics;
         let omega = x[l.rotor_speed()];
@@ -315,8 +424,12 @@ impl Model {
             ws.t[c] = gh;
             ws.r[c] = ga;
         }
-        let mut m_hub = Matrix6::<f64>::zeros();
-        let mut w_hub = Vector6::<f64>::zeros();
+        // The blades' inertia and wrenches at the hub centre, summed over the blades:
+        // mass n m_b, first moment q = sum (m_b rho + S b), inertia j_hub; force, moment.
+        let mut m_sum = 0.0;
+        let mut q_sum = V3::zeros();
+        let mut j_hub = Matrix3::<f64>::zeros();
+        let (mut f_hub, mut mo_hub) = (V3::zeros(), V3::zeros());
         let (m_b, s_b, i_b, e_l) = (
             r.blade_mass,
             r.blade_mass * r.blade_cg_from_hinge,
@@ -326,11 +439,15 @@ impl Model {
         let d_link = r.hinge_offset - r.lag_hinge_offset;
         let (mut thrust, mut mom_s, mut mom_c, mut moment_k) = (0.0, 0.0, 0.0, 0.0);
         let (mut blade_power, mut lag_dissipation) = (0.0, 0.0);
+        let (sp0, cp0) = x[l.azimuth()].sin_cos();
         for i in 0..l.n_blades {
-            let psi = x[l.azimuth()] + 2.0 * PI * i as f64 / l.n_blades as f64;
+            // Azimuth psi_0 + 2 pi i / N by rotating (sin, cos) psi_0.
+            let (so, co) = self.blade_offsets[i];
+            let sc_psi = (sp0 * co + cp0 * so, cp0 * co - sp0 * so);
             let (beta, zeta) = (x[l.beta(i)], x[l.zeta(i)]);
             let (bd, zd) = (x[l.beta_dot(i)], x[l.zeta_dot(i)]);
-            let fr = BladeFrame::new(&af.i_h, &af.j_h, &k, psi, beta, zeta, bd, zd, sense);
+            let fr =
+                BladeFrame::at_azimuth(&af.i_h, &af.j_h, &k, sc_psi, beta, zeta, bd, zd, sense);
             let (rho_v, rho_rel, rho_quad) = flap_hinge(&fr, e_l, d_link, zd);
             let v_p = v_h + ww.cross(&rho_v) + rho_rel;
             let b = fr.b;
@@ -342,13 +459,13 @@ impl Model {
                     v_hinge: v_p,
                     w: ww,
                     k,
-                    psi,
+                    psi: x[l.azimuth()] + 2.0 * PI * i as f64 / l.n_blades as f64,
                     pitch,
                     lambda,
                     vtip,
                 };
                 let (xs, ds) = (&x[lag0..lag0 + nl], &mut dx[lag0..lag0 + nl]);
-                blade_aero(r, &self.st, &self.foil, &inp, xs, ds)
+                blade_aero_fast(r, &self.st, &self.foil, &inp, sc_psi, xs, ds)
             } else {
                 dx[lag0..lag0 + nl].iter_mut().for_each(|d| *d = 0.0);
                 Default::default()
@@ -370,34 +487,37 @@ impl Model {
             let f_w = ba.force + m_b * g - (m_b * a0 + s_b * a1);
             let m_w = ba.moment_hinge + s_b * b.cross(&g) - b.cross(&(s_b * a0 + i_b * a1));
 
-            // Blade inertia about the flap hinge in (hinge acceleration, angular
-            // acceleration) coordinates, moved to the hub with T = [[1, -[rho]x], [0, 1]].
-            let sb = s_b * skew(&b);
-            let mut mb = Matrix6::zeros();
-            mb.fixed_view_mut::<3, 3>(0, 0)
-                .copy_from(&(m_b * Matrix3::identity()));
-            mb.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-sb));
-            mb.fixed_view_mut::<3, 3>(3, 0).copy_from(&sb);
-            mb.fixed_view_mut::<3, 3>(3, 3)
-                .copy_from(&(i_b * (Matrix3::identity() - b * b.transpose())));
-            let mut tb = Matrix6::identity();
-            tb.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&rho_v)));
-            m_hub += tb.transpose() * mb * tb;
-            let wb = Vector6::new(f_w.x, f_w.y, f_w.z, m_w.x, m_w.y, m_w.z);
-            w_hub += tb.transpose() * wb;
+            // Blade inertia about the flap hinge, M_b = [[m, -S[b]x], [S[b]x, I (1 - b b^T)]]
+            // in (hinge acceleration, angular acceleration) coordinates, moved to the hub
+            // with T = [[1, -[rho]x], [0, 1]]: T^T M_b T = [[m, -[q]x], [[q]x, J]] with
+            // q = m rho + S b, J = I (1 - b b^T) + m (|rho|^2 - rho rho^T)
+            // + S (2 rho.b - b rho^T - rho b^T); the wrench T^T (f, m) = (f, rho x f + m).
+            let rb = rho_v.dot(&b);
+            m_sum += m_b;
+            q_sum += m_b * rho_v + s_b * b;
+            j_hub += i_b * (Matrix3::identity() - b * b.transpose())
+                + m_b * (rho_v.norm_squared() * Matrix3::identity() - rho_v * rho_v.transpose())
+                + s_b
+                    * (2.0 * rb * Matrix3::identity()
+                        - b * rho_v.transpose()
+                        - rho_v * b.transpose());
+            f_hub += f_w;
+            mo_hub += rho_v.cross(&f_w) + m_w;
             // This blade's beta and zeta columns: flap-hinge acceleration (the lag
             // link swings the flap hinge) and angular acceleration b x b_j.
             let tr = [V3::zeros(), d_link * fr.a_zeta];
             let om = [b.cross(&fr.b_beta), b.cross(&fr.b_zeta)];
             for j in 0..2 {
                 let (t, o) = (tr[j], om[j]);
-                let pj = mb * Vector6::new(t.x, t.y, t.z, o.x, o.y, o.z);
-                let ph = tb.transpose() * pj;
-                let (pj_t, pj_r) = (V3::new(pj[0], pj[1], pj[2]), V3::new(pj[3], pj[4], pj[5]));
-                let (ph_t, ph_r) = (V3::new(ph[0], ph[1], ph[2]), V3::new(ph[3], ph[4], ph[5]));
+                // M_b (t, o), then T^T of it.
+                let pj_t = m_b * t - s_b * b.cross(&o);
+                let pj_r = s_b * b.cross(&t) + i_b * (o - b * b.dot(&o));
+                let ph_t = pj_t;
+                let ph_r = rho_v.cross(&pj_t) + pj_r;
                 let row = nf + 2 * i + j;
-                for c in 0..nf {
-                    ws.mass[row * nz + c] += ws.t[c].dot(&ph_t) + ws.r[c].dot(&ph_r);
+                let mrow = &mut ws.mass[row * nz..row * nz + nf];
+                for (c, mc) in mrow.iter_mut().enumerate() {
+                    *mc += ws.t[c].dot(&ph_t) + ws.r[c].dot(&ph_r);
                 }
                 for jj in 0..=j {
                     ws.mass[row * nz + nf + 2 * i + jj] += tr[jj].dot(&pj_t) + om[jj].dot(&pj_r);
@@ -411,19 +531,22 @@ impl Model {
         }
         let torque = -sense * moment_k;
 
-        // Blades' inertia and wrenches at the hub, projected on the fixed unknowns.
+        // Blades' inertia and wrenches at the hub, projected on the fixed unknowns:
+        // h_c = M_hub g_c, then M[c2][c1] += g_c2 . h_c1 (lower triangle).
+        let sq = skew(&q_sum);
         for c1 in 0..nf {
-            let g1 = Vector6::new(
-                ws.t[c1].x, ws.t[c1].y, ws.t[c1].z, ws.r[c1].x, ws.r[c1].y, ws.r[c1].z,
-            );
-            let mg = m_hub * g1;
-            for c2 in c1..nf {
-                let g2 = Vector6::new(
-                    ws.t[c2].x, ws.t[c2].y, ws.t[c2].z, ws.r[c2].x, ws.r[c2].y, ws.r[c2].z,
-                );
-                ws.mass[c2 * nz + c1] += g2.dot(&mg);
+            let (t1, r1) = (ws.t[c1], ws.r[c1]);
+            // M_hub (t1, r1) = (m t1 - [q]x r1, [q]x t1 + J r1).
+            ws.ht[c1] = m_sum * t1 - sq * r1;
+            ws.hr[c1] = sq * t1 + j_hub * r1;
+            ws.rhs[c1] += t1.dot(&f_hub) + r1.dot(&mo_hub);
+        }
+        for c2 in 0..nf {
+            let (t2, r2) = (ws.t[c2], ws.r[c2]);
+            let mrow = &mut ws.mass[c2 * nz..c2 * nz + c2 + 1];
+            for (c1, mc) in mrow.iter_mut().enumerate() {
+                *mc += t2.dot(&ws.ht[c1]) + r2.dot(&ws.hr[c1]);
             }
-            ws.rhs[c1] += g1.dot(&w_hub);
         }
 
         // Hub: a polar body about k turning with the rotating frame, T = I_hub (k . ww)^2 / 2
@@ -584,7 +707,7 @@ impl Model {
                 return Err(VehicleError::Singular("rigid-body block".into()));
             }
         }
-        if !cholesky_solve(&mut ws.mass, nz, &mut ws.rhs) {
+        if !arrow_solve(ws, l.n_blades) {
             return Err(VehicleError::Singular(
                 "coupled airframe-rotor system".into(),
             ));
@@ -627,8 +750,6 @@ impl Model {
         }
         let vdot = Vector3::new(z[0], z[1], z[2]);
         let wdot = Vector3::new(z[3], z[4], z[5]);
-        let (sf, cf) = x[PHI].sin_cos();
-        let (sth, cth) = x[PHI + 1].sin_cos();
         let (sps, cps) = x[PHI + 2].sin_cos();
         for a in 0..3 {
             dx[U + a] = if held { 0.0 } else { vdot[a] };

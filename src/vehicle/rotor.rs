@@ -27,6 +27,10 @@ pub struct Stations {
     /// Element span, m, times the fraction inboard of the tip-loss radius B R.
     pub lift_span: Vec<f64>,
     pub span: Vec<f64>,
+    /// Radius r = e + s and r / R, and the built-in twist at the station (twist r / R).
+    pub r: Vec<f64>,
+    pub rbar: Vec<f64>,
+    pub twist: Vec<f64>,
 }
 
 impl Stations {
@@ -40,12 +44,22 @@ impl Stations {
             s: Vec::with_capacity(n),
             lift_span: Vec::with_capacity(n),
             span: Vec::with_capacity(n),
+            r: Vec::with_capacity(n),
+            rbar: Vec::with_capacity(n),
+            twist: Vec::with_capacity(n),
         };
         for j in 0..n {
             let a = r0 + j as f64 * w;
-            st.s.push(a + 0.5 * w - p.hinge_offset);
+            let s = a + 0.5 * w - p.hinge_offset;
+            st.s.push(s);
             st.span.push(w);
             st.lift_span.push((rb.min(a + w) - a).clamp(0.0, w));
+            // As `blade_aero` computes them per element.
+            let r = p.hinge_offset + s;
+            let rbar = r / p.radius;
+            st.r.push(r);
+            st.rbar.push(rbar);
+            st.twist.push(p.twist * rbar);
         }
         st
     }
@@ -95,7 +109,23 @@ impl BladeFrame {
         zd: f64,
         sense: f64,
     ) -> Self {
-        let (sp, cp) = psi.sin_cos();
+        Self::at_azimuth(i_h, j_h, k, psi.sin_cos(), beta, zeta, bd, zd, sense)
+    }
+
+    /// `new` with the azimuth given as (sin psi, cos psi).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn at_azimuth(
+        i_h: &V3,
+        j_h: &V3,
+        k: &V3,
+        (sp, cp): (f64, f64),
+        beta: f64,
+        zeta: f64,
+        bd: f64,
+        zd: f64,
+        sense: f64,
+    ) -> Self {
         let e_r = cp * i_h + sp * j_h;
         let e_t = -sp * i_h + cp * j_h;
         let (sb, cb) = beta.sin_cos();
@@ -214,4 +244,92 @@ pub fn blade_aero(
         out.moment_c += fz * r * cp;
     }
     out
+}
+
+/// `blade_aero` rearranged for speed (issue 20), the same loads to round-off. The section
+/// velocity is affine in the station s and the inflow, u_el = v_hinge + s (w x b + b_rel)
+/// + lambda(s) Omega R k, so its components along t_b and n_b are per-blade scalars plus s
+/// and lambda times per-blade scalars; and every element force lies in span(t_b, n_b), so
+/// the resultants need only four sums over the span: of F_t, F_n (the force components
+/// along t_b, n_b) and of s F_t, s F_n. The element loop is scalar. `sc` = (sin, cos) of
+/// the blade's azimuth.
+pub fn blade_aero_fast(
+    p: &RotorParams,
+    st: &Stations,
+    foil: &Airfoil,
+    inp: &BladeAeroInput,
+    (sp, cp): (f64, f64),
+    lags: &[f64],
+    lag_rates: &mut [f64],
+) -> BladeAero {
+    let f = inp.frame;
+    let n_el = st.s.len();
+    let (lags, lag_rates) = (&lags[..2 * n_el], &mut lag_rates[..2 * n_el]);
+    let (stations, lift_span, span, twist) = (
+        &st.s[..n_el],
+        &st.lift_span[..n_el],
+        &st.span[..n_el],
+        &st.twist[..n_el],
+    );
+    let rbar = &st.rbar[..n_el];
+    let cyc = inp.pitch[1] * sp + inp.pitch[2] * cp;
+    let lam_h = inp.lambda[1] * sp + inp.lambda[2] * cp;
+    let half_rho_c = 0.5 * p.air_density * p.chord;
+    let d = inp.w.cross(&f.b) + f.b_rel;
+    let (ht, hn) = (inp.v_hinge.dot(&f.t_b), inp.v_hinge.dot(&f.n_b));
+    let (dt, dn) = (d.dot(&f.t_b), d.dot(&f.n_b));
+    let (kt, kn) = (inp.vtip * inp.k.dot(&f.t_b), inp.vtip * inp.k.dot(&f.n_b));
+    let (mut sft, mut sfn, mut ssft, mut ssfn) = (0.0, 0.0, 0.0, 0.0);
+    for n in 0..n_el {
+        let s = stations[n];
+        let lam = inp.lambda[0] + rbar[n] * lam_h;
+        let ut = ht + s * dt + lam * kt;
+        let up = hn + s * dn + lam * kn;
+        let v2 = ut * ut + up * up;
+        if v2 < 1e-12 {
+            lag_rates[2 * n] = 0.0;
+            lag_rates[2 * n + 1] = 0.0;
+            continue;
+        }
+        let v = v2.sqrt();
+        let theta = inp.pitch[0] + twist[n] + cyc;
+        let alpha = theta - up.atan2(ut);
+        let a_in = super::airfoil::wrap(alpha).clamp(-0.5, 0.5);
+        let alpha_l = if p.unsteady {
+            let x = [lags[2 * n], lags[2 * n + 1]];
+            let r = unsteady::rates(a_in, x, v, p.chord);
+            lag_rates[2 * n] = r[0];
+            lag_rates[2 * n + 1] = r[1];
+            alpha - a_in + unsteady::effective_angle(a_in, x)
+        } else {
+            lag_rates[2 * n] = 0.0;
+            lag_rates[2 * n + 1] = 0.0;
+            alpha
+        };
+        let (cl, cd) = foil.coefficients_fast(alpha_l, alpha);
+        let q = half_rho_c * v2;
+        let lift = q * cl * lift_span[n];
+        let drag = q * cd * span[n];
+        // lift (ut n_b - up t_b)/v + drag (-ut t_b - up n_b)/v
+        let inv_v = 1.0 / v;
+        let ft = (-lift * up - drag * ut) * inv_v;
+        let fn_ = (lift * ut - drag * up) * inv_v;
+        sft += ft;
+        sfn += fn_;
+        ssft += s * ft;
+        ssfn += s * fn_;
+    }
+    let (tk, nk) = (f.t_b.dot(&inp.k), f.n_b.dot(&inp.k));
+    let thrust = tk * sft + nk * sfn;
+    // sum of fz r, r = e + s.
+    let fz_r = p.hinge_offset * thrust + tk * ssft + nk * ssfn;
+    BladeAero {
+        force: sft * f.t_b + sfn * f.n_b,
+        moment_hinge: f.b.cross(&(ssft * f.t_b + ssfn * f.n_b)),
+        thrust,
+        moment_s: fz_r * sp,
+        moment_c: fz_r * cp,
+        // sum of (F_t t_b + F_n n_b) . v_el, v_el . t_b = ht + s dt, v_el . n_b = hn + s dn.
+        power: ht * sft + dt * ssft + hn * sfn + dn * ssfn,
+    }
 }
