@@ -465,7 +465,7 @@ impl Model {
 
         // Outputs: accelerometer reading at the seats (free accelerations).
         let a_o = vdot + w.cross(&v);
-        let seat = |r_s: V3, shape: &dyn Fn(&super::airframe::Mode) -> V3| {
+        let seat = |r_s: V3, shape: &dyn Fn(&super::super::airframe::Mode) -> V3| {
             let mut a = a_o + wdot.cross(&r_s) + w.cross(&w.cross(&r_s));
             for (kk, m) in af.modes.iter().enumerate() {
                 let phi = shape(m);
