@@ -4,7 +4,8 @@
 #   bash tests/harness/run_integration.sh
 # Creates/uses a venv at $REPO/.venv, builds pilot_node, puma_node (and the
 # biopilot CLI for the FRF and Puma references), prints one PASS/FAIL line per test and a closing
-# "N passed, M failed" line; exits non-zero on any failure.
+# "N passed, M failed, F flaky" line; a failed test is rerun once (RETRIES=0: never);
+# exits non-zero on any test that fails twice.
 set -uo pipefail
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$REPO"
@@ -41,13 +42,19 @@ if [[ "$REFERENCE" == biopilot ]] && ! "$BIOPILOT" frf --help >/dev/null 2>&1; t
   exit 1
 fi
 
-passed=0; failed=0; failed_names=()
+passed=0; failed=0; failed_names=(); flaky_names=()
+# A test that fails is run once more. A second failure fails the run; a pass on the rerun is
+# reported as FLAKY with the first attempt's log printed in full and counted in the summary,
+# so a rare transport loss on a loaded 2-core CI machine (seen once: 1 of 2000 reliable
+# samples in it_mcap_record_replay) neither hides nor blocks. RETRIES=0 disables the rerun.
 run() {
   local name="$1"; shift
   local log; log="$(mktemp -t "it-$name-XXXX.log")"
   local t0=$SECONDS
   if timeout 300 bash "$NETNS" "$@" >"$log" 2>&1; then
     passed=$((passed + 1)); echo "PASS $name ($((SECONDS - t0)) s)"
+  elif [[ "${RETRIES:-1}" -gt 0 ]] && { echo "RETRY $name (failed after $((SECONDS - t0)) s), first attempt's log:"; sed 's/^/    /' "$log"; t0=$SECONDS; timeout 300 bash "$NETNS" "$@" >"$log" 2>&1; }; then
+    passed=$((passed + 1)); flaky_names+=("$name"); echo "FLAKY $name: passed on the rerun ($((SECONDS - t0)) s)"
   else
     failed=$((failed + 1)); failed_names+=("$name"); echo "FAIL $name ($((SECONDS - t0)) s), log:"
     sed 's/^/    /' "$log"
@@ -93,5 +100,6 @@ run params-cyclone     "$PY" $H/it_params_cyclone.py
 run qos-warn           "$PY" $H/it_qos_warn.py
 
 echo "pilot_node/puma_node integration: $passed passed, $failed failed${failed_names:+ (${failed_names[*]})}"
-echo "$passed passed, $failed failed"
+[[ ${#flaky_names[@]} -gt 0 ]] && echo "flaky (failed once, passed on the rerun): ${flaky_names[*]}"
+echo "$passed passed, $failed failed, ${#flaky_names[@]} flaky"
 [[ $failed -eq 0 ]]
