@@ -247,8 +247,8 @@ pub fn blade_aero(
 }
 
 /// `blade_aero` rearranged for speed (issue 20), the same loads to round-off. The section
-/// velocity is affine in the station s and the inflow, u_el = v_hinge + s (w x b + b_rel)
-/// + lambda(s) Omega R k, so its components along t_b and n_b are per-blade scalars plus s
+/// velocity is affine in the station s and the inflow,
+/// u_el = v_hinge + s (w x b + b_rel) + lambda(s) Omega R k, so its components along t_b and n_b are per-blade scalars plus s
 /// and lambda times per-blade scalars; and every element force lies in span(t_b, n_b), so
 /// the resultants need only four sums over the span: of F_t, F_n (the force components
 /// along t_b, n_b) and of s F_t, s F_n. The element loop is scalar. `sc` = (sin, cos) of
