@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${1:-200}
-exe=$(nice -n 10 cargo bench --release --bench puma_steps --no-run 2>&1 \
+exe=$(nice -n 10 cargo bench --bench puma_steps --no-run 2>&1 \
     | sed -n 's/.*Executable .*(\(.*\)).*/\1/p' | tail -1)
 [ -x "$exe" ] || { echo "puma_steps binary not found" >&2; exit 1; }
 out=$(mktemp -d)
