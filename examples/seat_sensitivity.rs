@@ -4,10 +4,12 @@
 //! each: the torso's first sagittal mode and principal vertical mode
 //! (sagittal variant, arm masses included), the full pilot's (PT, 50 %)
 //! heave -> collective peak, the collective surge/heave and sway/heave peak
-//! ratios (0.1-20 Hz), and the closed-loop collective critical gearing with
-//! the embedded Puma hover model (1-20 Hz band, as `biopilot margin`).
+//! ratios (0.1-20 Hz), and the closed loop with the embedded Puma hover model at
+//! nominal gearing, analysed as `biopilot margin` does (issue 15: eigenvalue verdict,
+//! every crossing 0 Hz..Nyquist, continuation check): the verdict, the collective
+//! and the lateral-cyclic critical gearings.
 //! `cargo run --release --example seat_sensitivity` prints the markdown table.
-use biopilot::closed_loop::{axis_margin, default_vehicle};
+use biopilot::closed_loop::{analyze, default_vehicle, AnalysisOptions, LoopModel};
 use biopilot::lti::freq_response;
 use biopilot::pilot::arms::ArmsConfig;
 use biopilot::pilot::coupled::assembly::pilot_from_torso;
@@ -56,13 +58,19 @@ fn row(tag: &str, seat: Seat, p: &SupportParams) -> Res<String> {
     };
     let (hz, fz) = pk(2);
     let vehicle = default_vehicle()?.model;
-    let m = axis_margin(&vehicle, &pilot.ss, &[1.0; 4], "collective", (1.0, 20.0))?;
-    let crit = match (m.critical_gearing, m.critical_freq_hz) {
-        (Some(g), Some(f)) => format!("{g:.2} at {f:.2} Hz"),
+    let mut lm = LoopModel::new(&vehicle, &pilot.ss)?;
+    let an = analyze(&mut lm, &[1.0; 4], &AnalysisOptions::default())?;
+    let crit = |ray: &str| match an
+        .ray(ray)
+        .map(|r| (r.critical_gearing, r.critical_freq_hz))
+    {
+        Some((Some(g), Some(f))) => format!("{g:.2} at {f:.2} Hz"),
         _ => "none".into(),
     };
+    let verdict = an.verdict.verdict.as_str();
+    let (crit_col, crit_lat) = (crit("collective"), crit("cyclic_lateral"));
     Ok(format!(
-        "| {tag} | {:.2} | {:.2} ({:.0} kg) | {hz:.2e} at {fz:.2} Hz | {:.3} | {:.3} | {crit} |",
+        "| {tag} | {:.2} | {:.2} ({:.0} kg) | {hz:.2e} at {fz:.2} Hz | {:.3} | {:.3} | {verdict} | {crit_col} | {crit_lat} |",
         ma.frequencies_hz[0],
         ma.frequencies_hz[pv],
         em[pv][2],
@@ -73,8 +81,8 @@ fn row(tag: &str, seat: Seat, p: &SupportParams) -> Res<String> {
 
 fn main() -> Res<()> {
     let base = SupportParams::stored()?;
-    println!("| case | first sagittal [Hz] | principal vertical [Hz] (m_z) | heave -> collective peak [rad/(m/s²)] | surge/heave | sway/heave | collective critical gearing |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| case | first sagittal [Hz] | principal vertical [Hz] (m_z) | heave -> collective peak [rad/(m/s²)] | surge/heave | sway/heave | verdict at nominal | collective critical gearing | lateral cyclic critical gearing |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     println!("{}", row("seat none (passive)", Seat::None, &base)?);
     println!("{}", row("seat upright", Seat::Upright, &base)?);
     println!(
