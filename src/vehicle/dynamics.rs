@@ -121,38 +121,50 @@ pub struct Model {
     pub reference_step: bool,
 }
 
+/// Dense Cholesky solve of the n x n lower triangle of `a` (row-major), in place. The
+/// inner products run over row slices (`zip`, no index arithmetic or bounds checks in the
+/// loops; issue 20) in the same order as the textbook loops, so the results are bitwise
+/// those of the indexed version.
 fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+    debug_assert!(a.len() >= n * n && b.len() >= n);
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
+        let (above, from_j) = a.split_at_mut(j * n);
+        let _ = above;
+        let (row_j, below) = from_j.split_at_mut(n);
+        let mut d = row_j[j];
+        for x in &row_j[..j] {
+            d -= x * x;
         }
         if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
+        row_j[j] = d;
+        let lj = &row_j[..j];
+        for row_i in below.chunks_exact_mut(n).take(n - j - 1) {
+            let (li, rest) = row_i.split_at_mut(j);
+            let mut s = rest[0];
+            for (x, y) in li.iter().zip(lj) {
+                s -= x * y;
             }
-            a[i * n + j] = s / d;
+            rest[0] = s / d;
         }
     }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i * n + k] * b[k];
+    for (i, row_i) in a.chunks_exact(n).take(n).enumerate() {
+        let (bk, bi) = b.split_at_mut(i);
+        let mut s = bi[0];
+        for (x, y) in row_i[..i].iter().zip(bk.iter()) {
+            s -= x * y;
         }
-        b[i] = s / a[i * n + i];
+        bi[0] = s / row_i[i];
     }
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[k * n + i] * b[k];
+        let (bi, bk) = b[..n].split_at_mut(i + 1);
+        let mut s = bi[i];
+        for (row_k, y) in a[(i + 1) * n..n * n].chunks_exact(n).zip(bk.iter()) {
+            s -= row_k[i] * y;
         }
-        b[i] = s / a[i * n + i];
+        bi[i] = s / a[i * n + i];
     }
     true
 }
