@@ -128,8 +128,7 @@ pub struct Model {
 fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
     debug_assert!(a.len() >= n * n && b.len() >= n);
     for j in 0..n {
-        let (above, from_j) = a.split_at_mut(j * n);
-        let _ = above;
+        let (_, from_j) = a.split_at_mut(j * n);
         let (row_j, below) = from_j.split_at_mut(n);
         let mut d = row_j[j];
         for x in &row_j[..j] {
