@@ -166,6 +166,10 @@ def main():
         print("it_mcap_record_replay: node did not start or match", file=sys.stderr)
         return 1
     check(len(received) == N, f"one output per sample over DDS ({len(received)} of {N})")
+    if len(received) != N:
+        got = {r.step for r in received}
+        missing = [k for k in range(1, N + 1) if k not in got]
+        print(f"  info missing steps over DDS: {missing[:20]}{' ...' if len(missing) > 20 else ''}")
     outs_a = validate(a, sent, received)
     # Replay into a fresh node.
     node = NodeProcess(params=node_params(b))
