@@ -127,6 +127,10 @@ def validate(path, sent, received):
         for o in outs)
     check(ok_out, "mcap-ros2: every recorded output equals the one received over DDS")
     diags = [m for _, m in decoded.get("/diagnostics", [])]
+    if len(received) != N and diags and diags[-1].status:
+        # Lost on the wire, or refused by the node's writer? The node counts the latter.
+        kv = {getattr(v, "key", "?"): getattr(v, "value", "?") for v in diags[-1].status[0].values}
+        print(f"  info node's last diagnostics: publish_errors={kv.get('publish_errors')}")
     check(diags and all(d.status and d.status[0].values for d in diags), f"mcap-ros2: {len(diags)} diagnostics decoded")
     logs = [m for _, m in decoded.get("/rosout", [])]
     check(any("running" in lg.msg for lg in logs), "mcap-ros2: /rosout records decoded (the node's report)")
